@@ -122,9 +122,11 @@ properties:
     type: array
     items:
       type: string
-      enum: [rib, cartilage, sternum]
+      enum: [rib, cartilage, sternum, intercostal]
     default: [rib, cartilage, sternum]
-    description: Part families the quality and fidelity checks apply to; the others are measured only.
+    description: >-
+      Part families the quality and fidelity checks apply to; the others are measured only
+      (intercostal: quality only, the layers have no input surface).
   limits:
     type: object
     description: Quality and fidelity limits of the mesh (issue 3).

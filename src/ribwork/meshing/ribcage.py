@@ -92,7 +92,8 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
     ``intercostal_element_size`` (mm): element size of the intercostal shell layers, which span
     where adjacent ribs' edges are within ``intercostal_max_gap`` (mm) of each other;
     ``check_limits`` sets both at once; ``checked_parts``: the part families (rib, cartilage,
-    sternum) the checks apply to, the others are measured only; ``sternum``: also sweep ``sternum.stl`` (hex core,
+    sternum, intercostal: quality only, it has no input surface) the checks apply to, the others
+    are measured only; ``sternum``: also sweep ``sternum.stl`` (hex core,
     cortical shells; section planes normal to its long principal axis); the sternum's surface
     nodes within ``sternum_attachment_distance`` (mm) of a costal cartilage's sternal end form the
     node set ``sternum_costal_attachment``, and each such cartilage end is tied to the sternum's
@@ -118,10 +119,10 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
     enforced = {"quality_limits": q_lim if check_quality else None,
                 "fidelity_limits": f_lim if check_fidelity else None}
     measured = {"quality_limits": None, "fidelity_limits": None}
-    unknown = set(checked_parts) - {"rib", "cartilage", "sternum"}
+    unknown = set(checked_parts) - {"rib", "cartilage", "sternum", "intercostal"}
     if unknown:
         raise RibworkInputError(f"meshing.checked_parts: unknown part families {sorted(unknown)}; "
-                                "valid: rib, cartilage, sternum")
+                                "valid: rib, cartilage, sternum, intercostal")
     parts: list[tuple[str, str, PartMesh, dict]] = []  # (kind, name, mesh, meta)
     rows = []
     symmetry_log = []
@@ -208,7 +209,8 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
     quality = pd.DataFrame(rows)
     _write_outputs(out_dir, parts, quality, potting_length, symmetry_log, intercostal_size=intercostal_element_size,
                    discs=discs, intercostal_max_gap=intercostal_max_gap,
-                   attachment_distance=sternum_attachment_distance)
+                   attachment_distance=sternum_attachment_distance, intercostal_limits=q_lim,
+                   check_intercostal=check_quality and "intercostal" in checked_parts)
     timings["intercostals + write outputs"] = time.perf_counter() - t0
     timings["total"] = time.perf_counter() - t_all
     write_csv(out_dir / "timings.csv", pd.DataFrame({"stage": list(timings), "seconds": list(timings.values())}).round(3))
@@ -243,10 +245,23 @@ def _measure(name, part, surface, limits):
     return q, f
 
 
+def _check_intercostal(name: str, points: np.ndarray, quads: np.ndarray, limits) -> None:
+    """Quality check of an intercostal layer (quads; no input surface, so no fidelity)."""
+    from ribwork.meshing.quality import check_quality
+
+    try:
+        check_quality(name, points, np.zeros((0, 8), dtype=np.int64), quads, limits)
+    except RibworkInputError as err:
+        raise RibworkInputError(f"{err} For an intercostal layer: change meshing.intercostal_element_size "
+                                "or intercostal_max_gap, or leave 'intercostal' out of meshing.checked_parts "
+                                "to measure it only.") from None
+
+
 def _write_outputs(out_dir: Path, parts, quality: pd.DataFrame, potting_length: float, symmetry_log,
                    intercostal_size: float = 3.0, intercostal_range: tuple = (0.03, 0.97),
                    intercostal_max_gap: float = 40.0, discs: bool = False,
-                   attachment_distance: float = 5.0) -> None:
+                   attachment_distance: float = 5.0, intercostal_limits=None,
+                   check_intercostal: bool = False) -> None:
     offset = 0
     all_pts, all_hex, all_quad = [], [], []
     hex_cell = {"part_id": [], "block_id": [], "station": []}
@@ -387,16 +402,23 @@ def _write_outputs(out_dir: Path, parts, quality: pd.DataFrame, potting_length: 
             if facing is None:
                 continue
             a, b = facing
-            layer = intercostal_layer(points, a, b, first_new=len(points), element_size=intercostal_size)
+            pname = f"intercostal_{side}{level:02d}_{level + 1:02d}"
+            layer = intercostal_layer(points, a, b, first_new=len(points), element_size=intercostal_size,
+                                      limits=intercostal_limits)
             q_l, t_l = layer.quads, layer.triangles
             pts_all = np.vstack([points, layer.points])
+            if layer.n_split:
+                log.info("%s: %d quads over the warpage / scaled-Jacobian limit split into triangles",
+                         pname, layer.n_split)
+            if check_intercostal:
+                _check_intercostal(pname, pts_all, q_l, intercostal_limits)
             if len(q_l):
                 nrm = np.cross(pts_all[q_l[:, 2]] - pts_all[q_l[:, 0]], pts_all[q_l[:, 3]] - pts_all[q_l[:, 1]])
                 outward = (nrm * (pts_all[q_l].mean(1) - centre)).sum(1).mean() > 0
                 if not outward:  # shells of the layer face away from the body
                     q_l, t_l = q_l[:, ::-1], t_l[:, ::-1]
             points = pts_all
-            add_shell_part(5000 + 100 * SIDES.index(side) + level, f"intercostal_{side}{level:02d}_{level + 1:02d}",
+            add_shell_part(5000 + 100 * SIDES.index(side) + level, pname,
                            "intercostal_muscle", "intercostal", level, SIDES.index(side), len(layer.points), q_l, t_l)
     # Intervertebral discs: only the ring of shells around each disc's perimeter (the paper).
     vert = {}
