@@ -66,3 +66,29 @@ def test_block_structure_is_kept(rib_stl):
     y0 = part.points[part.point_station == 0, 1].mean()
     y1 = part.points[part.point_station == part.n_stations - 1, 1].mean()
     assert y0 < y1
+
+
+def test_noisy_rib_meets_quality_limits_and_follows_the_rib(rib_stl):
+    """A rough surface (every vertex moved up to +-0.1 mm along its normal, like a segmentation's
+    voxel noise) still meshes within every quality limit; the mesh stays within the maximum
+    distance and volume limits of the rib the noise was added to.
+
+    The 95th-percentile limit (0.05 mm) is not asked here: the noisy surface itself scatters
+    about the rib with a 95th percentile of 0.095 mm, so a smooth mesh can meet it against
+    neither surface (measured: 0.077 mm to the noisy one, 0.062 mm to the clean one).
+    """
+    from synthetic_surfaces import synthetic_rib
+
+    from ribwork.meshing.fidelity import fidelity_row
+
+    path = rib_stl(noise=0.1)
+    part, q, _ = mesh_swept_surface(path, "rib_L05", OPTIONS, fidelity_limits=None)  # quality enforced
+    limits = QualityThresholds()
+    assert q["hex_n_inverted"] == 0
+    assert q["hex_sj_min"] >= limits.hex_min_scaled_jacobian
+    assert q["quad_sj_min"] >= limits.quad_min_scaled_jacobian
+    assert max(q["hex_ar_p99"], q["quad_ar_p99"]) <= limits.p99_aspect_ratio
+    assert q["quad_warp_max"] <= limits.max_warpage_deg
+    clean = fidelity_row("rib_L05", part.points, part.quads, synthetic_rib())
+    assert clean["dist_max_mm"] <= 0.15
+    assert abs(clean["volume_ratio"] - 1.0) <= 0.01
