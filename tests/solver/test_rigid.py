@@ -195,3 +195,51 @@ def test_contact_buckets_match_brute_force():
     expect = np.where(inside & (nodes[:, 2] > 0) & (nodes[:, 2] <= 0.5), -nodes[:, 2], 0.0)
     np.testing.assert_allclose(gap, expect, atol=1e-12)
     np.testing.assert_allclose(fint[slaves, 2], 2.0 * expect, atol=1e-12)
+
+
+def _rigid_block_and_free_element(extra: bool):
+    """Hex 1 rigid (part 2, moved at 2 mm/ms in x), hex 3 elastic and 1 mm away (hex 2 removed): its
+    four nodes at x = 2 are on the rigid body only through *CONSTRAINED_EXTRA_NODES_SET."""
+    m = ex.hex_block(3, 1, 1, 3.0, 1.0, 1.0)
+    keep = np.array([0, 2])
+    m.solid_id, m.solid_part, m.solid_nodes = m.solid_id[keep], m.solid_part[keep], m.solid_nodes[keep]
+    m.solid_part[0] = 2
+    ex.add_part(m, 1, ex.elastic(1, 2e-6, 10.0, 0.3))
+    ex.add_part(m, 2, v._rigid(2, 7.85e-6))
+    face = m.node_id[np.isclose(m.node_xyz[:, 0], 2.0)]
+    if extra:
+        ex.add_node_set(m, 1, face)
+        m.entries.append(ex.Record("CONSTRAINED_EXTRA_NODES_SET", {"pid": 2, "nsid": 1, "iflag": 0}))
+    ex.add_curve(m, 1, [0.0, 1.0], [2.0, 2.0])
+    m.entries.append(ex.Record("BOUNDARY_PRESCRIBED_MOTION_RIGID", {"pid": 2, "dof": 1, "vad": 0, "lcid": 1,
+                                                                    "sf": 1.0, "vid": 0, "death": 1e28,
+                                                                    "birth": 0.0}))
+    ex.add_controls(m, 0.01, glstat_dt=0.001, tssfac=0.6)
+    return m, np.isin(m.node_id, face)
+
+
+@pytest.mark.parametrize("extra", [True, False])
+def test_extra_nodes_move_with_rigid_body(tmp_path, extra):
+    # reference: *CONSTRAINED_EXTRA_NODES_SET makes the set's nodes part of the rigid body (LS-DYNA keyword
+    # manual), so with v = 2 mm/ms for 0.01 ms they translate by 0.02 mm exactly; without the card they are
+    # free nodes of the elastic element and stay put (tolerance 1e-9 mm)
+    from ribwork.solver.deck import read_deck, write_deck
+
+    m, face = _rigid_block_and_free_element(extra)
+    write_deck(m, tmp_path / "extra.k")
+    m = read_deck(tmp_path / "extra.k")  # the card round-trips through the solver's deck reader
+    assert len(m.find("CONSTRAINED_EXTRA_NODES_SET")) == int(extra)
+    sim = Simulation(m)
+    sim.run(tmp_path)
+    ux = (sim.x - sim.x0)[face, 0]
+    assert ux == pytest.approx(np.full(4, 0.02 if extra else 0.0), abs=1e-9)
+    # body mass: the rigid hex (1 mm^3 at 7.85e-6 kg/mm^3) plus, with the card, the lumped masses of the
+    # extra nodes (4 of the elastic hex's 8 nodes, 2e-6 kg each eighth)
+    assert sim.rb_mass[0] == pytest.approx(7.85e-6 + (0.5 * 2e-6 if extra else 0.0), rel=1e-12)
+
+
+def test_extra_nodes_on_deformable_part_refused():
+    m, _ = _rigid_block_and_free_element(True)
+    m.find("CONSTRAINED_EXTRA_NODES_SET")[0].values["pid"] = 1
+    with pytest.raises(RibworkInputError, match="not a \\*MAT_RIGID part"):
+        Simulation(m)

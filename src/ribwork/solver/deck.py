@@ -87,6 +87,8 @@ SCHEMAS: dict[str, tuple[list, int]] = {
     "CONSTRAINED_NODAL_RIGID_BODY": ([_card(("pid", I, None), ("cid", I, 0), ("nsid", I, None),
                                             ("pnode", I, 0), ("iprt", I, 0), ("drflag", I, 0),
                                             ("rrflag", I, 0))], 1),
+    # nodes (a node set) moved with a *MAT_RIGID part's body, their masses added to it (IFLAG: PART_INERTIA only)
+    "CONSTRAINED_EXTRA_NODES_SET": ([_card(("pid", I, None), ("nsid", I, None), ("iflag", I, 0))], 1),
     "CONSTRAINED_JOINT_SPHERICAL": ([_card(("n1", I, None), ("n2", I, None), ("n3", I, 0), ("n4", I, 0),
                                            ("n5", I, 0), ("n6", I, 0), ("rps", F, 1.0), ("damp", F, 0.0))], 1),
     "CONSTRAINED_JOINT_REVOLUTE": ([_card(("n1", I, None), ("n2", I, None), ("n3", I, None), ("n4", I, None),

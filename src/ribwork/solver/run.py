@@ -30,7 +30,8 @@ from ribwork.solver.rigid import joint_forces, joint_stiffness_moments, rigid_bo
 RUNNABLE = {"BOUNDARY_SPC_SET", "BOUNDARY_PRESCRIBED_MOTION_SET", "LOAD_NODE_SET", "CONTROL_TERMINATION",
             "CONTROL_TIMESTEP", "CONTROL_HOURGLASS", "CONTROL_BULK_VISCOSITY", "DATABASE_GLSTAT",
             "DATABASE_NODOUT", "DATABASE_BNDOUT", "DATABASE_BINARY_D3PLOT",
-            "BOUNDARY_PRESCRIBED_MOTION_RIGID", "CONSTRAINED_NODAL_RIGID_BODY", "CONSTRAINED_JOINT_SPHERICAL",
+            "BOUNDARY_PRESCRIBED_MOTION_RIGID", "CONSTRAINED_NODAL_RIGID_BODY", "CONSTRAINED_EXTRA_NODES_SET",
+            "CONSTRAINED_JOINT_SPHERICAL",
             "CONSTRAINED_JOINT_REVOLUTE", "RIGIDWALL_PLANAR", "RIGIDWALL_PLANAR_MOVING", "RIGIDWALL_PLANAR_FORCES",
             "RIGIDWALL_PLANAR_MOVING_FORCES", "LOAD_BODY_X", "LOAD_BODY_Y", "LOAD_BODY_Z", "DATABASE_RBDOUT",
             "DATABASE_JNTFORC", "DATABASE_RWFORC", "CONTACT_AUTOMATIC_NODES_TO_SURFACE",
@@ -436,12 +437,20 @@ class Simulation:
             self.rb_fix.append((fix_t, fix_r))
 
         self.rigid_part_body = {}
+        extra = {}  # *CONSTRAINED_EXTRA_NODES_SET: part id -> node indices that move with that rigid part
+        for rec in m.find("CONSTRAINED_EXTRA_NODES_SET"):
+            part = m.parts.get(rec["pid"])
+            mat = None if part is None else m.materials.get(part["mid"])
+            if mat is None or mat.keyword != "MAT_RIGID":
+                raise RibworkInputError(f"{_where(rec)}*CONSTRAINED_EXTRA_NODES_SET: part {rec['pid']} is not a "
+                                        "*MAT_RIGID part")
+            extra.setdefault(rec["pid"], []).append(self._set_nodes(rec, rec["nsid"]))
         for pid, part in m.parts.items():
             mat = m.materials.get(part["mid"])
             if mat is None or mat.keyword != "MAT_RIGID":
                 continue
             nodes = [self.conn[m.solid_part == pid].ravel(), self.sconn[m.shell_part == pid].ravel()]
-            nodes = np.concatenate(nodes)
+            nodes = np.concatenate(nodes + extra.get(pid, []))
             if not len(nodes):
                 continue
             cmo = mat.get("cmo", 0.0)
