@@ -1,5 +1,6 @@
-"""Rigid bodies (``*MAT_RIGID`` parts with their ``*CONSTRAINED_EXTRA_NODES_SET`` nodes, ``*CONSTRAINED_NODAL_RIGID_BODY``) and penalty joints
-(``*CONSTRAINED_JOINT_SPHERICAL`` / ``_REVOLUTE``), as numba kernels on plain arrays.
+"""Rigid bodies (``*MAT_RIGID`` parts with their ``*CONSTRAINED_EXTRA_NODES_SET`` nodes,
+``*CONSTRAINED_NODAL_RIGID_BODY``) and penalty joints (``*CONSTRAINED_JOINT_SPHERICAL`` / ``_REVOLUTE``),
+as numba kernels on plain arrays.
 
 Rigid body dynamics (Belytschko, Liu & Moran, sec. 9.5; LS-DYNA Theory Manual "Rigid bodies"):
 
