@@ -46,27 +46,3 @@ def test_figures_are_written(tmp_path):
         # Not blank: a drawing has dark pixels on a light background.
         assert img.std() > 10 and (img < 128).mean() > 0.005, name
 
-
-def test_disc_is_a_closed_ring_joining_both_vertebrae():
-    """The disc keeps only the ring of shells around its perimeter, sharing nodes with the two
-    rigid vertebrae (Li et al.: solid disc elements removed, outer shells kept)."""
-    from ribwork.meshing.rigid import disc_ring, ring_shells
-
-    upper = trimesh.creation.cylinder(radius=18.0, height=20.0, sections=64)
-    upper.apply_translation([0.0, 0.0, 16.0])  # 6 mm disc gap between z = 6 and z = 0
-    lower = trimesh.creation.cylinder(radius=18.0, height=20.0, sections=64)
-    lower.apply_translation([0.0, 0.0, -10.0])
-    vu, vl = voxel_part(upper, "vertebra_T05", 2.0), voxel_part(lower, "vertebra_T06", 2.0)
-    rings = disc_ring(vu, vl, upper, lower, offset=1.0)
-    assert rings is not None
-    points = np.vstack([vu.points, vl.points])
-    a, b = rings[0], len(vu.points) + rings[1]
-    new, quads, tris = ring_shells(points, a, b, len(points), element_size=3.0)
-    assert len(quads) > 10 * max(len(tris), 1)  # quad-dominant
-    # A closed band: its free edges are exactly the two rings, one on each vertebra.
-    cells = [c for c in quads.tolist()] + [c for c in tris.tolist()]
-    edges = np.sort(np.array([(c[i], c[(i + 1) % len(c)]) for c in cells for i in range(len(c))]), axis=1)
-    uniq, counts = np.unique(edges, axis=0, return_counts=True)
-    free_nodes = set(uniq[counts == 1].ravel())
-    assert free_nodes == set(a) | set(b)
-    assert set(a) <= set(np.unique(vu.quads)) and set(b - len(vu.points)) <= set(np.unique(vl.quads))

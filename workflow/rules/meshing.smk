@@ -38,6 +38,8 @@ rule mesh_ribcage:
         intercostal_max_gap=MESHING["intercostal_max_gap"],
         vertebra_voxel_size=MESHING["vertebra_voxel_size"],
         discs=MESHING["discs"],
+        disc_element_size=MESHING["disc_element_size"],
+        disc_rim_inset=MESHING["disc_rim_inset"],
         sternum=MESHING["sternum"],
         sternum_n_around=MESHING["sternum_n_around"],
         sternum_element_length=MESHING["sternum_element_length"],

@@ -79,11 +79,12 @@ properties:
       shared by all vertebrae, every cube whose centre lies inside the vertebra's surface.
   discs:
     type: boolean
-    default: false
+    default: true
     description: >
       Add the intervertebral discs as rings of shells joining adjacent vertebrae (the paper kept
-      only the outer shells of each disc). Off by default: on the staircase rims of the voxel
-      vertebrae the rings fold (negative scaled Jacobians in quality.csv).
+      only the outer shells of each disc): a band of quads from the lower body's outline near its
+      superior end plate to the upper body's near its inferior one (outlines cut from the vertebra
+      surfaces), each rim attached to its vertebra's rigid body (*CONSTRAINED_EXTRA_NODES_SET).
   symmetry_tolerance:
     type: number
     minimum: 0
@@ -122,9 +123,11 @@ properties:
     type: array
     items:
       type: string
-      enum: [rib, cartilage, sternum]
+      enum: [rib, cartilage, sternum, disc]
     default: [rib, cartilage, sternum]
-    description: Part families the quality and fidelity checks apply to; the others are measured only.
+    description: >
+      Part families the quality and fidelity checks apply to (disc: quality only); the others are
+      measured only.
   limits:
     type: object
     description: Quality and fidelity limits of the mesh (issue 3).
@@ -163,3 +166,17 @@ properties:
         type: number
         default: 0.01
         description: Largest allowed relative difference of the enclosed volume from the input surface's.
+  disc_element_size:
+    type: number
+    exclusiveMinimum: 0
+    default: 3.0
+    description: >
+      Element size (mm) of the intervertebral disc rings, around each disc and through its height
+      (at least two rows); about the rib element size, 2.5-4 mm.
+  disc_rim_inset:
+    type: number
+    minimum: 0
+    default: 1.0
+    description: >
+      Distance (mm) inside each vertebral body's end plate at which its outline is cut from the
+      vertebra surface for the disc rim (clear of the rounded end-plate edge).

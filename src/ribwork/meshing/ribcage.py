@@ -19,12 +19,14 @@ import pandas as pd
 
 from ribwork.atomic import atomic_path, write_csv
 from ribwork.errors import RibworkInputError
+from ribwork.meshing.discs import disc_part
 from ribwork.meshing.intercostal import edge_nodes, facing_ranges, intercostal_layer
 from ribwork.meshing.keyword import Deck, write_deck
 from ribwork.meshing.fidelity import fidelity_row
+from ribwork.meshing.quality import check_quality as check_quality_limits
 from ribwork.meshing.quality import quality_row
 from ribwork.meshing.rib import SweepOptions, mesh_swept_surface
-from ribwork.meshing.rigid import disc_ring, ring_shells, voxel_part
+from ribwork.meshing.rigid import voxel_part
 from ribwork.meshing.surface_checks import load_surface
 from ribwork.meshing.symmetry import mirror_distance, mirror_part
 from ribwork.meshing.sweep import PartMesh
@@ -73,8 +75,9 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
                  check_fidelity: bool = True, limits: dict | None = None, check_limits: bool | None = None,
                  checked_parts: tuple | list = ("rib", "cartilage", "sternum"),
                  intercostal_element_size: float = 3.0, intercostal_max_gap: float = 40.0,
-                 vertebra_voxel_size: float = 4.0, discs: bool = False,
+                 vertebra_voxel_size: float = 4.0, discs: bool = True,
                  sternum: bool = True, sternum_attachment_distance: float = 5.0,
+                 disc_element_size: float = 3.0, disc_rim_inset: float = 1.0,
                  threads: int = 1) -> pd.DataFrame:
     """Mesh every rib, costal cartilage and the sternum found in ``surface_dir`` (STL, mm) and
     write the mesh outputs to ``out_dir``. Returns the quality table (one row per part).
@@ -87,13 +90,17 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
     :class:`~ribwork.meshing.quality.QualityThresholds` and
     :class:`~ribwork.meshing.fidelity.FidelityThresholds`, default the values of issue 3);
     ``vertebra_voxel_size`` (mm): cube size of the rigid vertebrae's hex mesh; ``discs``: add the
-    intervertebral disc rings (off by default: on the staircase rims of the voxel vertebrae the
-    rings fold, see quality.csv when on);
+    intervertebral discs (the paper: the ring of shells around each disc only,
+    :mod:`ribwork.meshing.discs`) between adjacent vertebrae: a band of quads about
+    ``disc_element_size`` (mm) from the lower body's outline ``disc_rim_inset`` (mm) inside its
+    superior end plate to the upper body's outline as far inside its inferior one (outlines cut
+    from the vertebra surfaces), each rim attached to its vertebra's rigid body
+    (``*CONSTRAINED_EXTRA_NODES_SET``);
     ``intercostal_element_size`` (mm): element size of the intercostal shell layers, which span
     where adjacent ribs' edges are within ``intercostal_max_gap`` (mm) of each other;
     ``check_limits`` sets both at once; ``checked_parts``: the part families (rib, cartilage,
-    sternum) the checks apply to, the others are measured only; ``sternum``: also sweep ``sternum.stl`` (hex core,
-    cortical shells; section planes normal to its long principal axis); the sternum's surface
+    sternum, disc) the checks apply to (discs: quality only), the others are measured only;
+    ``sternum``: also sweep ``sternum.stl`` (hex core, cortical shells; section planes normal to its long principal axis); the sternum's surface
     nodes within ``sternum_attachment_distance`` (mm) of a costal cartilage's sternal end form the
     node set ``sternum_costal_attachment``, and each such cartilage end is tied to the sternum's
     cortical shells there.
@@ -118,10 +125,10 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
     enforced = {"quality_limits": q_lim if check_quality else None,
                 "fidelity_limits": f_lim if check_fidelity else None}
     measured = {"quality_limits": None, "fidelity_limits": None}
-    unknown = set(checked_parts) - {"rib", "cartilage", "sternum"}
+    unknown = set(checked_parts) - {"rib", "cartilage", "sternum", "disc"}
     if unknown:
         raise RibworkInputError(f"meshing.checked_parts: unknown part families {sorted(unknown)}; "
-                                "valid: rib, cartilage, sternum")
+                                "valid: rib, cartilage, sternum, disc")
     parts: list[tuple[str, str, PartMesh, dict]] = []  # (kind, name, mesh, meta)
     rows = []
     symmetry_log = []
@@ -184,14 +191,26 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
         name = f"vertebra_T{n:02d}"
         part = voxel_part(surface, name, vertebra_voxel_size)
         f = fidelity_row(name, part.points, part.quads, surface)
-        part.info["outer_quads"] = part.quads  # for the disc rings
-        part.info["surface"] = surface
+        part.info["surface"] = surface  # for the discs
         part.quads = np.zeros((0, 4), dtype=np.int64)  # rigid: solids only, no cortical shells
         part.quad_block = part.quad_station = np.zeros(0, dtype=np.int64)
         q = quality_row(name, part.points, part.hexes, part.quads)
         parts.append(("vertebra", name, part, {"side": None, "level": n}))
         rows.append({**q, **{k: v for k, v in f.items() if k != "part"}})
     timings["vertebrae (rigid voxel hexes)"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    vertebrae = {m["level"]: p for k, n, p, m in parts if k == "vertebra"}
+    for n in range(1, 12) if discs else ():
+        if n in vertebrae and n + 1 in vertebrae:
+            name = f"disc_T{n:02d}_T{n + 1:02d}"
+            part = disc_part(vertebrae[n].info["surface"], vertebrae[n + 1].info["surface"], name,
+                             disc_element_size, disc_rim_inset)
+            if check_quality and "disc" in checked_parts:
+                check_quality_limits(name, part.points, part.hexes, part.quads, q_lim)
+            parts.append(("disc", name, part, {"side": None, "level": n}))
+            rows.append(quality_row(name, part.points, part.hexes, part.quads))
+    if discs:
+        timings["discs (shell rings)"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     sternum_path = surface_dir / "sternum.stl"
     if sternum and sternum_path.is_file():
@@ -207,7 +226,7 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
     t0 = time.perf_counter()
     quality = pd.DataFrame(rows)
     _write_outputs(out_dir, parts, quality, potting_length, symmetry_log, intercostal_size=intercostal_element_size,
-                   discs=discs, intercostal_max_gap=intercostal_max_gap,
+                   intercostal_max_gap=intercostal_max_gap,
                    attachment_distance=sternum_attachment_distance)
     timings["intercostals + write outputs"] = time.perf_counter() - t0
     timings["total"] = time.perf_counter() - t_all
@@ -245,7 +264,7 @@ def _measure(name, part, surface, limits):
 
 def _write_outputs(out_dir: Path, parts, quality: pd.DataFrame, potting_length: float, symmetry_log,
                    intercostal_size: float = 3.0, intercostal_range: tuple = (0.03, 0.97),
-                   intercostal_max_gap: float = 40.0, discs: bool = False,
+                   intercostal_max_gap: float = 40.0,
                    attachment_distance: float = 5.0) -> None:
     offset = 0
     all_pts, all_hex, all_quad = [], [], []
@@ -260,6 +279,7 @@ def _write_outputs(out_dir: Path, parts, quality: pd.DataFrame, potting_length: 
     cartilage_ends: dict[str, np.ndarray] = {}  # sternal-end node coordinates of each cartilage
     sternum_ties: dict[str, int] = {}  # cartilage -> node set of its sternal end, when it meets the sternum
     sternum_segments = None
+    disc_rims = []  # (vertebra part id, node set id) of each disc rim
     set_id = 1
     for kind, name, part, meta in parts:
         side, level = meta["side"], meta["level"]
@@ -271,6 +291,10 @@ def _write_outputs(out_dir: Path, parts, quality: pd.DataFrame, potting_length: 
             pid_h = pid_q = 6000 + level
             kinds = ("vertebra", "vertebra")
             mats = ("vertebra_rigid", "vertebra_rigid")
+        elif kind == "disc":
+            pid_h = pid_q = 7000 + level
+            kinds = ("disc", "disc")
+            mats = ("intervertebral_disc", "intervertebral_disc")
         elif kind == "cartilage":
             pid_h = pid_q = _part_ids("cartilage", side, level)
             kinds = ("cartilage", "cartilage")
@@ -331,6 +355,13 @@ def _write_outputs(out_dir: Path, parts, quality: pd.DataFrame, potting_length: 
                 set_id += 1
                 sel = np.isin(part.quads, attach).any(axis=1)
                 sternum_segments = ids[part.quads[sel]]
+        if kind == "disc":
+            # Each rim is attached to its vertebra's rigid body (extra nodes, cards below).
+            for label, rim, vlevel in (("upper_rim", part.info["rim_upper"], level),
+                                       ("lower_rim", part.info["rim_lower"], level + 1)):
+                node_sets[set_id] = (f"{name}_{label}", ids[rim])
+                disc_rims.append((6000 + vlevel, set_id))
+                set_id += 1
         if kind == "rib":
             end_caps = part.quads[(part.quad_block == 5) & (part.quad_station == part.n_stations - 2)]
             rib_end_segments[name] = ids[end_caps]
@@ -398,27 +429,6 @@ def _write_outputs(out_dir: Path, parts, quality: pd.DataFrame, potting_length: 
             points = pts_all
             add_shell_part(5000 + 100 * SIDES.index(side) + level, f"intercostal_{side}{level:02d}_{level + 1:02d}",
                            "intercostal_muscle", "intercostal", level, SIDES.index(side), len(layer.points), q_l, t_l)
-    # Intervertebral discs: only the ring of shells around each disc's perimeter (the paper).
-    vert = {}
-    off = 0
-    for kind, name, part, meta in parts:
-        if kind == "vertebra":
-            vert[meta["level"]] = (off, part)
-        off += len(part.points)
-    for n in range(1, 12 if discs else 1):
-        if n not in vert or n + 1 not in vert:
-            continue
-        (o1, v1), (o2, v2) = vert[n], vert[n + 1]
-        shell_1 = PartMesh(v1.name, v1.points, v1.hexes, v1.info["outer_quads"], *[None] * 6, 0, 0)
-        shell_2 = PartMesh(v2.name, v2.points, v2.hexes, v2.info["outer_quads"], *[None] * 6, 0, 0)
-        rings = disc_ring(shell_1, shell_2, v1.info["surface"], v2.info["surface"],
-                          offset=0.5 * v1.info["voxel_pitch_mm"])
-        if rings is None:
-            continue
-        new_pts, q_d, t_d = ring_shells(points, o1 + rings[0], o2 + rings[1], len(points), intercostal_size)
-        points = np.vstack([points, new_pts])
-        add_shell_part(7000 + n, f"disc_T{n:02d}_T{n + 1:02d}", "intervertebral_disc", "disc", -1, -1,
-                       len(new_pts), q_d, t_d)
     hexes = np.vstack(all_hex)
     quads = np.vstack(all_quad)
     tris = np.vstack(all_tri) if all_tri else np.zeros((0, 3), dtype=np.int64)
@@ -441,6 +451,8 @@ def _write_outputs(out_dir: Path, parts, quality: pd.DataFrame, potting_length: 
     cards = []
     for k, (pid_rib, nsid) in enumerate(rigid_heads):
         cards += ["*CONSTRAINED_NODAL_RIGID_BODY", "%10d%10d%10d" % (9000 + k + 1, 0, nsid)]
+    for pid_v, nsid in disc_rims:  # disc rims move with their rigid vertebra
+        cards += ["*CONSTRAINED_EXTRA_NODES_SET", "%10d%10d%10d" % (pid_v, nsid, 0)]
     seg_id = 1
     for cname, nsid in cartilage_sets.items():
         rib = "rib_" + cname.split("_", 1)[1]

@@ -1,0 +1,185 @@
+"""Intervertebral discs: the ring of shells around each disc's outer boundary (Li et al. 2010: the
+solid elements inside removed), its rims on the two vertebral bodies' real outlines and attached
+to their rigid bodies, within issue 3's quality limits."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+
+from ribwork.errors import RibworkInputError
+from ribwork.meshing.discs import disc_part
+from ribwork.meshing.quality import QualityThresholds, check_quality, quad_quality
+
+RADIUS, HEIGHT, GAP = 18.0, 20.0, 6.0  # vertebral-body-like cylinders, 6 mm disc gap (z = 0 ... 6)
+
+
+def _bodies(tilt_deg: float = 0.0):
+    """Lower body (T06) below z = 0, upper body (T05) above z = GAP, the upper one tilted about x
+    (kyphosis-like wedge) by ``tilt_deg``."""
+    lower = trimesh.creation.cylinder(radius=RADIUS, height=HEIGHT, sections=96)
+    lower.apply_translation([0.0, 0.0, -HEIGHT / 2])
+    upper = trimesh.creation.cylinder(radius=RADIUS, height=HEIGHT, sections=96)
+    upper.apply_transform(trimesh.transformations.rotation_matrix(np.radians(tilt_deg), [1, 0, 0]))
+    upper.apply_translation([0.0, 0.0, GAP + HEIGHT / 2])
+    return upper, lower
+
+
+def _edge_counts(quads):
+    edges = np.sort(np.stack([quads, np.roll(quads, -1, axis=1)], -1).reshape(-1, 2), axis=1)
+    return np.unique(edges, axis=0, return_counts=True)
+
+
+@pytest.mark.parametrize("tilt_deg", [0.0, 4.0])
+def test_disc_is_a_closed_band_within_the_limits(tilt_deg):
+    upper, lower = _bodies(tilt_deg)
+    part = disc_part(upper, lower, "disc_T05_T06", element_size=3.0, rim_inset=1.0)
+    pts, quads = part.points, part.quads
+    assert len(part.hexes) == 0 and len(quads) > 0
+    # Closed around: every edge is shared by two shells except the two rims' edges (one shell each).
+    edges, counts = _edge_counts(quads)
+    assert set(counts) == {1, 2}
+    free = set(edges[counts == 1].ravel())
+    assert free == set(part.info["rim_upper"]) | set(part.info["rim_lower"])
+    assert len(part.info["rim_upper"]) == len(part.info["rim_lower"]) == part.info["n_around"]
+    # A few rows through the height, about 3 mm around (the rib element size, 2.5-4 mm).
+    assert part.info["n_rows"] >= 2
+    lengths = np.linalg.norm(pts[quads] - pts[np.roll(quads, -1, axis=1)], axis=2)
+    assert 2.5 <= np.median(lengths[:, 0]) <= 4.0
+    # Issue 3's limits: no inverted element, SJ >= 0.5, AR <= 8 (p99 <= 4), warpage <= 15 deg.
+    check_quality(part.name, pts, part.hexes, quads, QualityThresholds())
+    q = quad_quality(pts, quads)
+    assert q["scaled_jacobian"].min() > 0.9 and q["warpage_deg"].max() < 5.0
+    # Shell normals point away from the spine axis.
+    c = pts[quads]
+    nrm = np.cross(c[:, 2] - c[:, 0], c[:, 3] - c[:, 1])
+    radial = c.mean(1) * [1.0, 1.0, 0.0]
+    assert ((nrm * radial).sum(1) > 0).all()
+
+
+def test_rims_follow_each_vertebra_outline_untwisted():
+    upper, lower = _bodies(4.0)
+    part = disc_part(upper, lower, "disc_T05_T06", element_size=3.0, rim_inset=1.0)
+    top, bottom = part.points[part.info["rim_upper"]], part.points[part.info["rim_lower"]]
+    # On the surface of their own vertebra (not the voxel staircase), 1 mm inside its end plate.
+    for rim, surf, other in ((top, upper, lower), (bottom, lower, upper)):
+        assert np.abs(trimesh.proximity.signed_distance(surf, rim)).max() < 1e-6
+        assert np.abs(trimesh.proximity.signed_distance(other, rim)).min() > 3.0
+    assert np.allclose(np.hypot(bottom[:, 0], bottom[:, 1]), RADIUS, atol=0.02)  # on the 96-gon
+    assert np.allclose(bottom[:, 2], -1.0, atol=1e-9)
+    # Not twisted: both rims start anteriorly (+y) and go the same way round, so each column of
+    # the band stays at one angle about the axis.
+    ang_top, ang_bot = np.arctan2(top[:, 0], top[:, 1]), np.arctan2(bottom[:, 0], bottom[:, 1])
+    assert abs(ang_bot[0]) < 1e-6 and abs(ang_top[0]) < 0.02
+    assert np.abs(np.angle(np.exp(1j * (ang_top - ang_bot)))).max() < 0.05
+
+
+def _prism(outline: np.ndarray, z0: float, z1: float) -> trimesh.Trimesh:
+    """Closed prism z0 <= z <= z1 over a polygon ``outline`` (k, 2) star-shaped about the origin
+    (caps: triangle fans from the axis)."""
+    k = len(outline)
+    ring = np.arange(k)
+    v = np.vstack([np.column_stack([outline, np.full(k, z0)]), np.column_stack([outline, np.full(k, z1)]),
+                   [[0.0, 0.0, z0], [0.0, 0.0, z1]]])
+    a, b = ring, np.roll(ring, -1)
+    faces = np.vstack([np.column_stack([a, b, b + k]), np.column_stack([a, b + k, a + k]),
+                       np.column_stack([np.full(k, 2 * k), b, a]), np.column_stack([np.full(k, 2 * k + 1), a + k, b + k])])
+    mesh = trimesh.Trimesh(v, faces, process=True)
+    assert mesh.is_watertight and mesh.volume > 0
+    return mesh
+
+
+def test_posterior_element_is_cut_off_the_rims():
+    """A body with a neural-arch-like tail behind it (12 mm wide, reaching y = -48 mm): the rim
+    keeps to the body, closed by a chord at its posterior wall."""
+    phi = np.linspace(0.0, 2 * np.pi, 160, endpoint=False)
+    c, s = np.cos(phi), np.sin(phi)
+    with np.errstate(divide="ignore"):
+        bar = np.minimum(np.where(np.abs(c) > 1e-12, 6.0 / np.abs(c), np.inf),
+                         np.where(s < -1e-12, 48.0 / np.abs(s), 0.0))
+    rho = np.maximum(RADIUS, bar)
+    outline = np.column_stack([rho * c, rho * s])
+    lower, upper = _prism(outline, -HEIGHT, 0.0), _prism(outline, GAP, GAP + HEIGHT)
+    part = disc_part(upper, lower, "disc_T05_T06", element_size=3.0, rim_inset=1.0)
+    rims = part.points[np.r_[part.info["rim_upper"], part.info["rim_lower"]]]
+    assert rims[:, 1].min() > -RADIUS  # nothing in the tail
+    assert rims[:, 1].min() < -0.5 * RADIUS and rims[:, 1].max() > RADIUS - 0.1  # the body, whole
+    check_quality(part.name, part.points, part.hexes, part.quads, QualityThresholds())
+
+
+def _model(tmp_path, synthetic_rib):
+    surf = tmp_path / "s"
+    surf.mkdir()
+    synthetic_rib(n_along=100, n_around=32).apply_translation([60.0, 0.0, 0.0]).export(surf / "rib_L05.stl")
+    upper, lower = _bodies(3.0)
+    upper.export(surf / "vertebra_T05.stl")
+    lower.export(surf / "vertebra_T06.stl")
+    return surf
+
+
+@pytest.fixture
+def synthetic_rib():
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from synthetic_surfaces import synthetic_rib
+
+    return synthetic_rib
+
+
+def test_discs_are_on_by_default_and_the_deck_round_trips(tmp_path, synthetic_rib):
+    import meshio
+    import pandas as pd
+
+    from ribwork.meshing.keyword import read_deck
+    from ribwork.meshing.ribcage import mesh_ribcage
+    from ribwork.solver.deck import read_deck as solver_read_deck
+
+    out = tmp_path / "m"
+    mesh_ribcage(_model(tmp_path, synthetic_rib), out, n_around=12, element_length=4.0, check_limits=False,
+                 checked_parts=("rib", "disc"))
+    parts = pd.read_csv(out / "parts.csv")
+    disc = parts[parts.kind == "disc"]
+    assert disc[["part_id", "name", "material"]].values.tolist() == [[7005, "disc_T05_T06", "intervertebral_disc"]]
+    counts = pd.read_csv(out / "element_counts.csv")
+    row = counts[counts.part == "disc_T05_T06"].iloc[0]
+    assert row.kind == "disc" and row.hexahedra == 0 and row.quadrilaterals > 0 and row.triangles == 0
+    quality = pd.read_csv(out / "quality.csv").set_index("part")
+    assert quality.loc["disc_T05_T06", "quad_sj_min"] >= 0.5 and quality.loc["disc_T05_T06", "quad_warp_max"] <= 15
+    vtu = meshio.read(out / "ribcage.vtu")
+    pid = np.concatenate([np.asarray(a) for a in vtu.cell_data["part_id"]])
+    assert (pid == 7005).sum() == row.quadrilaterals
+    # Deck: the disc shells (part 7005), each rim a node set that is extra nodes of its vertebra's
+    # rigid part (6005 above, 6006 below), read back by the meshing and the solver readers.
+    deck = read_deck(out / "ribcage.k")
+    assert (deck.shell_parts == 7005).sum() == row.quadrilaterals and deck.parts[7005][0] == "disc_T05_T06"
+    model = solver_read_deck(out / "ribcage.k")
+    extra = {r["pid"]: r["nsid"] for r in model.find("CONSTRAINED_EXTRA_NODES_SET")}
+    assert set(extra) == {6005, 6006}
+    by_name = {name: sid for sid, (name, _) in deck.node_sets.items()}
+    assert extra == {6005: by_name["disc_T05_T06_upper_rim"], 6006: by_name["disc_T05_T06_lower_rim"]}
+    xyz = dict(zip(deck.node_ids.tolist(), deck.nodes))
+    top = np.array([xyz[i] for i in deck.node_sets[extra[6005]][1]])
+    bottom = np.array([xyz[i] for i in deck.node_sets[extra[6006]][1]])
+    assert top[:, 2].min() > GAP - 2.0 and bottom[:, 2].max() < 0.0  # each rim on its own vertebra
+    # Rim nodes are nodes of the disc shells, and of no vertebra hexahedron (they are extra nodes).
+    disc_nodes = set(deck.shells[deck.shell_parts == 7005].ravel())
+    assert set(deck.node_sets[extra[6005]][1]) <= disc_nodes
+    assert not set(deck.solids.ravel()) & disc_nodes
+
+
+def test_disc_quality_is_enforced_when_checked(tmp_path, synthetic_rib):
+    from ribwork.meshing.ribcage import mesh_ribcage
+
+    surf = _model(tmp_path, synthetic_rib)
+    strict = {"quad_min_scaled_jacobian": 0.99999}
+    with pytest.raises(RibworkInputError, match="disc_T05_T06.*quad scaled Jacobian"):
+        mesh_ribcage(surf, tmp_path / "a", n_around=12, element_length=4.0, check_fidelity=False,
+                     limits=strict, checked_parts=("disc",))
+    # measured only when the family is not checked; no disc at all when discs are off
+    q = mesh_ribcage(surf, tmp_path / "b", n_around=12, element_length=4.0, check_fidelity=False,
+                     limits=strict, checked_parts=())
+    assert "disc_T05_T06" in set(q.part)
+    q = mesh_ribcage(surf, tmp_path / "c", n_around=12, element_length=4.0, check_limits=False, discs=False)
+    assert not any(p.startswith("disc") for p in q.part)
