@@ -183,3 +183,28 @@ def test_disc_quality_is_enforced_when_checked(tmp_path, synthetic_rib):
     assert "disc_T05_T06" in set(q.part)
     q = mesh_ribcage(surf, tmp_path / "c", n_around=12, element_length=4.0, check_limits=False, discs=False)
     assert not any(p.startswith("disc") for p in q.part)
+
+
+@pytest.mark.parametrize("triangle_size", [2.0, 4.0])  # default and quick surfaces
+def test_parametric_vertebrae_rims_parallel_to_their_end_plates(repo, triangle_size):
+    """On the workflow's own vertebrae (body plus neural-arch block, whose cap slopes down to the
+    arch): each rim lies in a plane normal to its vertebra's axis (the end plate), within 0.1 deg,
+    and the band stays within the limits (a tilted cut once flattened one rim's anterior side)."""
+    from ribwork.surfaces.build import _vertebra_part
+    from ribwork.surfaces.geometry_tables import read_geometry_tables
+    from ribwork.surfaces.placement import build_spine
+
+    tables = read_geometry_tables(repo / "data" / "geometry")
+    spine = build_spine(tables)
+    surf = {}
+    for name in ("T4", "T5"):
+        v, f = _vertebra_part(tables, spine.vertebrae[name], triangle_size)
+        surf[name] = trimesh.Trimesh(v, f)
+    part = disc_part(surf["T4"], surf["T5"], "disc_T04_T05", 3.0, 1.0)
+    for rim, name in ((part.info["rim_upper"], "T4"), (part.info["rim_lower"], "T5")):
+        p = part.points[rim]
+        _, _, vt = np.linalg.svd(p - p.mean(0))
+        tilt = np.degrees(np.arccos(abs(vt[2] @ spine.vertebrae[name].axis)))
+        assert tilt < 0.1, (name, tilt)
+    check_quality(part.name, part.points, part.hexes, part.quads, QualityThresholds())
+    assert quad_quality(part.points, part.quads)["warpage_deg"].max() < 5.0

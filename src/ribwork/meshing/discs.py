@@ -31,25 +31,60 @@ BODY_WIDTH_FRACTION = 0.7
 POSTERIOR_TAIL_FRACTION = 0.25
 
 
-def end_plate_normal(surface, outward: np.ndarray) -> np.ndarray:
+def end_plate_normal(surface, outward: np.ndarray, within: np.ndarray | None = None,
+                     cone_deg: float = END_PLATE_CONE_DEG) -> np.ndarray:
     """Outward unit normal of the end plate of ``surface`` (trimesh) that faces ``outward``
-    (unit (3,)): area-weighted mean normal of the faces within END_PLATE_CONE_DEG of it."""
+    (unit (3,)): the area-weighted mean normal of the faces within ``cone_deg`` of ``outward``,
+    and, given a body outline ``within`` (m, 3), only of those whose corners all project inside it
+    (so the faces sloping down to the neural arch do not tilt it)."""
     normals = np.asarray(surface.face_normals)
     area = np.asarray(surface.area_faces)
-    sel = normals @ outward > np.cos(np.radians(END_PLATE_CONE_DEG))
+    sel = normals @ outward > np.cos(np.radians(cone_deg))
+    if within is not None and sel.any():
+        u, w = _basis(outward)
+        frame = np.column_stack([u, w])
+        inside = np.zeros(len(sel), dtype=bool)
+        corners = np.asarray(surface.triangles)[sel].reshape(-1, 3) @ frame
+        inside[sel] = _inside_polygon(corners, within @ frame).reshape(-1, 3).all(axis=1)
+        sel &= inside
     if not sel.any():
         return outward / np.linalg.norm(outward)
     n = (normals[sel] * area[sel, None]).sum(0)
     return n / np.linalg.norm(n)
 
 
-def rim_loop(surface, outward: np.ndarray, inset: float, name: str) -> np.ndarray:
+def _inside_polygon(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
+    """Even-odd test of ``points`` (p, 2) against the closed polygon ``poly`` (m, 2)."""
+    a, b = poly[None, :, :], np.roll(poly, -1, axis=0)[None, :, :]
+    x, y = points[:, 0, None], points[:, 1, None]
+    crosses = (a[..., 1] > y) != (b[..., 1] > y)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xc = a[..., 0] + (y - a[..., 1]) * (b[..., 0] - a[..., 0]) / (b[..., 1] - a[..., 1])
+    return (crosses & (x < xc)).sum(1) % 2 == 1
+
+
+def rim_loop(surface, outward: np.ndarray, inset: float, name: str, iterations: int = 4) -> np.ndarray:
     """Outline (m, 3) of the vertebral body of ``surface`` cut by the plane ``inset`` mm inside its
-    end plate facing ``outward`` (the largest section loop of that plane)."""
+    end plate facing ``outward`` (the largest section loop of that plane, without the neural arch).
+
+    The end plate's normal is refined a few times from the faces inside the previous outline: on
+    a vertebra whose end faces also slope down to the arch, a plane tilted by them would cut
+    across the flat end plate and flatten one side of the rim."""
     n = end_plate_normal(surface, outward)
+    loop = None
+    for _ in range(iterations):
+        if loop is not None:
+            m = end_plate_normal(surface, n, within=loop, cone_deg=0.5 * END_PLATE_CONE_DEG)
+            if m @ n > np.cos(np.radians(0.01)):
+                break
+            n = m
+        loop = _body_section(surface, n, inset, name)
+    return loop
+
+
+def _body_section(surface, n: np.ndarray, inset: float, name: str) -> np.ndarray:
     v = np.asarray(surface.vertices, dtype=float)
-    h = v @ n
-    origin = v[np.argmax(h)] - inset * n
+    origin = v[np.argmax(v @ n)] - inset * n
     loops = slice_loops(SurfaceArrays.from_trimesh(surface), origin, n)
     if not loops:
         raise RibworkInputError(f"{name}: no section of the vertebra {inset} mm inside its end plate; "
