@@ -123,48 +123,88 @@ def _face_normals(surf: SurfaceArrays) -> tuple[np.ndarray, np.ndarray, np.ndarr
     return tri.mean(1), cr / np.maximum(area2, 1e-300)[:, None], 0.5 * area2
 
 
-def align_ends(surf: SurfaceArrays, axis: CentroidalAxis, element_length: float) -> tuple[CentroidalAxis, list]:
-    """Turn the axis tangent near each end towards the end's mean outward surface normal.
+def _hermite_end(axis: CentroidalAxis, s_b: float, tip: np.ndarray, t_tip: np.ndarray,
+                 step: float = 0.25) -> CentroidalAxis:
+    """The axis up to arc length ``s_b``, then a cubic Hermite curve from there (point and tangent
+    of the axis) to ``tip`` (3,) arriving along ``t_tip`` (3,, unit, pointing out of the part)."""
+    p_b, t_b = axis.at(s_b)
+    p_b, t_b = p_b[0], t_b[0]
+    chord = float(np.linalg.norm(tip - p_b))
+    tau = np.linspace(0.0, 1.0, max(int(np.ceil(chord / step)), 4) + 1)[1:, None]
+    h00, h10, h01, h11 = 2 * tau**3 - 3 * tau**2 + 1, tau**3 - 2 * tau**2 + tau, -2 * tau**3 + 3 * tau**2, tau**3 - tau**2
+    d00, d10, d01, d11 = 6 * tau**2 - 6 * tau, 3 * tau**2 - 4 * tau + 1, -6 * tau**2 + 6 * tau, 3 * tau**2 - 2 * tau
+    m0, m1 = chord * t_b, chord * t_tip
+    pts = h00 * p_b + h10 * m0 + h01 * tip + h11 * m1
+    tan = d00 * p_b + d10 * m0 + d01 * tip + d11 * m1
+    keep = axis.s < s_b - 1e-9
+    pts = np.vstack([axis.points[keep], p_b[None], pts])
+    tan = np.vstack([axis.tangents[keep], t_b[None], tan / np.linalg.norm(tan, axis=1, keepdims=True)])
+    s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))]
+    ok = np.r_[True, np.diff(s) > 1e-9]
+    return CentroidalAxis(s[ok], pts[ok], tan[ok], axis.mean_section_area)
 
-    A cut end of a bone (or a flat cap) is rarely normal to the straight prolongation of the
-    axis; sections parallel to the end face let the last hex layer close the part with flat,
-    unwarped cap elements. For a rounded end the mean normal is the axis direction itself.
+
+def align_ends(surf: SurfaceArrays, axis: CentroidalAxis, element_length: float) -> tuple[CentroidalAxis, list]:
+    """End the axis square to each end face of the part, at the face's centre.
+
+    The centroidal axis is estimated from sections at least 1.5 section radii inside each end
+    and prolonged from there (centroidal_axis), so where a rib hooks (the head), the prolongation
+    misses the true path by 10-20 degrees. Since a bone's end face (cut or flat cap) is normal to
+    its centroidal path at the path's end, the axis over the last blend length is replaced by a
+    cubic Hermite curve from the bulk axis (position and tangent) to the centre of the end face,
+    arriving along the face's outward normal: sections there are then normal to the part's
+    surface (no oblique cut of a curved tube), the last one parallel to the end face (flat,
+    unwarped cap). For a rounded end the mean normal is the axis direction and the curve ends at
+    the tip. Returns the new axis (its own arc length) and the angle (deg) between the original
+    axis end and the end face normal, per end.
     """
     centers, normals, areas = _face_normals(surf)
     radius = np.sqrt(axis.mean_section_area / np.pi)
-    blend = min(1.5 * radius + element_length, 0.3 * axis.length)
-    tan = axis.tangents.copy()
     angles = []
-    for end in (0, 1):
-        p_end = axis.points[0] if end == 0 else axis.points[-1]
-        t_out = -axis.tangents[0] if end == 0 else axis.tangents[-1]
+    for end in (1, 0):
+        ax = axis if end == 1 else axis.reversed()  # work on the outgoing end
+        blend = min(1.5 * radius + element_length, 0.3 * ax.length)
+        p_end, t_out = ax.points[-1], ax.tangents[-1]
         rel = centers - p_end
         along = rel @ t_out
         facing = normals @ t_out
         region = (along > -radius) & (facing > 0.7) & (np.linalg.norm(rel, axis=1) < 3.0 * radius)
         if not region.any():
+            angles.append(0.0)
             continue
         # The end face's plane: least-variance direction of the area-weighted face centres of the
         # outward-facing end region (a fan to an off-plane centre has a misleading mean normal).
-        w_a = areas[region] / areas[region].sum()
-        cc = centers[region] - (w_a[:, None] * centers[region]).sum(0)
-        _, vecs = np.linalg.eigh((w_a[:, None] * cc).T @ cc)
-        n_cap = vecs[:, 0] * np.sign(vecs[:, 0] @ t_out)
-        # An oblique cut turns the sections a lot: spread the turn so that neighbouring section
-        # planes stay nearly parallel (about 15 degrees per blend length of 1.5 radii + 1 element).
-        angle = np.degrees(np.arccos(np.clip(n_cap @ t_out, -1.0, 1.0)))
-        blend_end = min(blend * max(1.0, angle / 7.5), 0.45 * axis.length)
-        dist = axis.s if end == 0 else axis.length - axis.s
-        # Fully turned from the end face inwards (the axis extremity lies beyond the face's centre).
-        face_centre = (w_a[:, None] * centers[region]).sum(0)
-        d0 = max(float((p_end - face_centre) @ t_out), 0.0)
-        w = np.clip(1.0 - (dist - d0) / blend_end, 0.0, 1.0)
-        w = w * w * (3.0 - 2.0 * w)  # smoothstep
-        target = -n_cap if end == 0 else n_cap
-        tan = (1.0 - w)[:, None] * tan + w[:, None] * target
-        tan /= np.linalg.norm(tan, axis=1, keepdims=True)
+        # Twice: the region (within 45 degrees of the axis end) may take in side wall near the end
+        # of a broad, bent part; the faces within 18 degrees of the first estimate are the face.
+        n_cap = t_out
+        for _ in range(2):
+            w_a = areas[region] / areas[region].sum()
+            face_centre = (w_a[:, None] * centers[region]).sum(0)
+            cc = centers[region] - face_centre
+            _, vecs = np.linalg.eigh((w_a[:, None] * cc).T @ cc)
+            n_cap = vecs[:, 0] * np.sign(vecs[:, 0] @ t_out)
+            square = region & (normals @ n_cap > 0.95)
+            if areas[square].sum() < 0.5 * axis.mean_section_area:
+                break
+            region = square
+        angle = float(np.degrees(np.arccos(np.clip(n_cap @ t_out, -1.0, 1.0))))
+        # A strongly oblique end (a cut across the bone rather than its path's end) turns the
+        # sections a lot: spread the turn (about 15 degrees per blend length of 1.5 radii + 1
+        # element) so neighbouring section planes stay nearly parallel.
+        blend_end = min(blend * max(1.0, angle / 15.0), 0.45 * ax.length)
+        # The tip: the centre of the end face pushed out to the extremity, along its normal, of
+        # the faces square to it (0 for a flat face, the dome's height for a rounded end; the
+        # rim of a broad, bent part's side wall, also facing outwards, is left out).
+        square = region & (normals @ n_cap > 0.95)
+        vert = surf.vertices[np.unique(surf.faces[square if square.any() else region])]
+        tip = face_centre + max(float(((vert - face_centre) @ n_cap).max()), 0.0) * n_cap
+        # The bulk axis' point where the new end starts: blend_end (straight) from the tip.
+        d_tip = np.linalg.norm(ax.points - tip, axis=1)
+        s_b = float(ax.s[np.flatnonzero(d_tip >= blend_end).max()]) if (d_tip >= blend_end).any() else 0.5 * ax.length
+        ax = _hermite_end(ax, s_b, tip, n_cap)
+        axis = ax if end == 1 else ax.reversed()
         angles.append(angle)
-    return CentroidalAxis(axis.s, axis.points, tan, axis.mean_section_area), angles
+    return axis, angles[::-1]
 
 
 def _perimeter(uv: np.ndarray) -> float:
@@ -276,13 +316,15 @@ def _section_angles(sections, u, v):
 def sweep_part(surf: SurfaceArrays, axis: CentroidalAxis, name: str, element_length: float,
                n_around: int, n_through: int, ring_fraction: float = 0.45, inner_bulge: float = 0.6,
                curvature_weight: float = 0.6, straddle: bool = True, max_station_aspect: float = 3.5,
-               smoothing_iterations: int = 2,
+               smoothing_iterations: int = 2, max_sag_along: float = 0.01,
                up: np.ndarray | None = None) -> PartMesh:
     """Hex/quad mesh of an elongated closed surface swept along ``axis`` (station 0 at axis start).
 
     ``element_length`` (mm) is the target station spacing. Where a station's sections are so
     small that this spacing would make hexes longer than ``max_station_aspect`` times its
-    shortest in-section edge, the stations are placed closer there (a second pass). ``up`` (3,) orients
+    shortest in-section edge, the stations are placed closer there (a second pass); so they are
+    where the axis bends (a rib's head) so tightly that the chord between two stations on the
+    convex side of the surface would sag more than ``max_sag_along`` (mm) below it. ``up`` (3,) orients
     the sections' major axis (default +z, superior). Raises :class:`RibworkInputError` if a
     station has no section.
     """
@@ -291,13 +333,32 @@ def sweep_part(surf: SurfaceArrays, axis: CentroidalAxis, name: str, element_len
     part = _sweep_once(surf, axis, name, element_length, n_around, n_through, **kwargs)
     # Shortest in-section edge at each station, from the bottom faces of its hexes.
     bottom = part.hexes[:, :4]
-    edges = np.linalg.norm(part.points[bottom] - part.points[np.roll(bottom, -1, axis=1)], axis=2).min(axis=1)
+    all_edges = np.linalg.norm(part.points[bottom] - part.points[np.roll(bottom, -1, axis=1)], axis=2)
     n_st = part.n_stations
     e = np.full(n_st, np.inf)
-    np.minimum.at(e, part.hex_station, edges)
+    np.minimum.at(e, part.hex_station, all_edges.min(axis=1))
     e[-1] = e[-2]
+    e_long = np.zeros(n_st)  # longest in-section edge of the hexes of each station
+    np.maximum.at(e_long, part.hex_station, all_edges.max(axis=1))
+    e_long[-1] = e_long[-2]
     s1 = np.asarray(part.info["station_s_mm"])
     step = np.minimum(np.gradient(s1), max_station_aspect * e)
+    # Sag of the surface below a chord along the part: the sections turn by kappa * ds per station
+    # (kappa: the axis' curvature); at r from the axis on the convex side the surface has a radius
+    # of 1/kappa + r and the chord there is ds (1 + kappa r) long, so it sags by
+    # ds^2 kappa (1 + kappa r) / 8 (sagitta of a circular arc).
+    t = np.asarray(part.info["station_tangents"])
+    kappa = np.arccos(np.clip(np.einsum("ij,ij->i", t[:-1], t[1:]), -1.0, 1.0)) / np.maximum(np.diff(s1), 1e-9)
+    contour = part.points.reshape(n_st, part.n_section_nodes, 3)[:, part.point_around[:part.n_section_nodes] >= 0]
+    r = np.linalg.norm(contour - contour.mean(axis=1, keepdims=True), axis=2).max(axis=1)
+    r = np.maximum(r[:-1], r[1:])
+    sag_step = np.sqrt(8.0 * max_sag_along / np.maximum(kappa * (1.0 + kappa * r), 1e-12))
+    # Not so short that a hex becomes a flat plate (aspect ratio limit, issue 3: p99 <= 4); on the
+    # concave side of the bend the stations are closer by 1 - kappa r.
+    min_step = np.maximum(e_long[:-1], e_long[1:]) / (max_station_aspect * np.clip(1.0 - kappa * r, 0.2, 1.0))
+    sag_step = np.maximum(sag_step, min_step)
+    sag_step = np.minimum(np.r_[sag_step, np.inf], np.r_[np.inf, sag_step])
+    step = np.minimum(step, sag_step)
     if (step < 0.999 * np.gradient(s1)).any():
         # Equidistribute stations for the local step (graded ends and small sections kept).
         fine = np.linspace(s1[0], s1[-1], 20 * n_st)
@@ -426,4 +487,4 @@ def _sweep_once(surf: SurfaceArrays, axis: CentroidalAxis, name: str, element_le
                     n_st, n_sec,
                     info={"insets_mm": (inset0, inset1), "end_face_angles_deg": end_angles, "axis_length_mm": axis.length,
                           "station_spacing_mm": float(np.median(np.diff(s))),
-                          "station_s_mm": s, "section_area_mm2": axis.mean_section_area})
+                          "station_s_mm": s, "station_tangents": tan, "section_area_mm2": axis.mean_section_area})
