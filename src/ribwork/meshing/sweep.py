@@ -427,6 +427,13 @@ def _sweep_once(surf: SurfaceArrays, axis: CentroidalAxis, name: str, element_le
     lead = np.unwrap(2 * np.pi * fractions, axis=1) / (2 * np.pi)  # increasing around each section
     kk = np.arange(n_st)
     wgt = np.exp(-0.5 * ((kk[:, None] - kk[None, :]) / 3.0) ** 2)
+    # A section whose node distribution jumps away from its neighbours' (a facet-scale kink of the
+    # contour moves the curvature-weighted nodes by a third of a spacing or more) would drag its
+    # neighbours along and twist the shells: such outliers take the running median (7 stations).
+    pad = np.pad(lead, ((3, 3), (0, 0)), mode="edge")
+    med = np.median(np.stack([pad[i:i + n_st] for i in range(7)]), axis=0)
+    outlier = np.abs(lead - med).max(axis=1) > 0.3 / n_around
+    lead[outlier] = med[outlier]
     lead = (wgt @ lead) / wgt.sum(1, keepdims=True)
     for k, sec in enumerate(sections):
         boundary[k] = place_contour_nodes(sec.uv, lead[k] % 1.0, s_tips[k], straddle)
