@@ -155,8 +155,10 @@ def align_ends(surf: SurfaceArrays, axis: CentroidalAxis, element_length: float)
     arriving along the face's outward normal: sections there are then normal to the part's
     surface (no oblique cut of a curved tube), the last one parallel to the end face (flat,
     unwarped cap). For a rounded end the mean normal is the axis direction and the curve ends at
-    the tip. Returns the new axis (its own arc length) and the angle (deg) between the original
-    axis end and the end face normal, per end.
+    the tip. Where that curve would bend so tightly that section planes cross inside the part,
+    the axis points are kept and only the tangents turn towards the face normal. Returns the new
+    axis (its own arc length) and the angle (deg) between the original axis end and the end face
+    normal, per end.
     """
     centers, normals, areas = _face_normals(surf)
     radius = np.sqrt(axis.mean_section_area / np.pi)
@@ -201,7 +203,25 @@ def align_ends(surf: SurfaceArrays, axis: CentroidalAxis, element_length: float)
         # The bulk axis' point where the new end starts: blend_end (straight) from the tip.
         d_tip = np.linalg.norm(ax.points - tip, axis=1)
         s_b = float(ax.s[np.flatnonzero(d_tip >= blend_end).max()]) if (d_tip >= blend_end).any() else 0.5 * ax.length
-        ax = _hermite_end(ax, s_b, tip, n_cap)
+        new = _hermite_end(ax, s_b, tip, n_cap)
+        # Section planes along the new end must not cross inside the part: the curvature times the
+        # section's half-width stays below 0.75 (a cartilage bending about as tightly as it is
+        # wide, cut obliquely at its ends, would fold its end hexes). Otherwise only the sections'
+        # normals are turned towards the face (the axis points kept).
+        sec = cross_section(surf, *(x[0] for x in ax.at(s_b)), max_offset=2.0 * radius)
+        half = float(np.linalg.norm(sec.uv - sec.centroid_uv, axis=1).max()) if sec is not None else 1.5 * radius
+        seg = new.s >= s_b
+        turn = np.arccos(np.clip(np.einsum("ij,ij->i", new.tangents[seg][:-1], new.tangents[seg][1:]), -1.0, 1.0))
+        kappa = turn / np.maximum(np.diff(new.s[seg]), 1e-9)
+        if kappa.size and kappa.max() * half <= 0.75:
+            ax = new
+        else:
+            blend_end = min(blend * max(1.0, angle / 7.5), 0.45 * ax.length)
+            d0 = max(float((p_end - face_centre) @ t_out), 0.0)
+            w = np.clip(1.0 - (ax.length - ax.s - d0) / blend_end, 0.0, 1.0)
+            w = w * w * (3.0 - 2.0 * w)  # smoothstep
+            tan = (1.0 - w)[:, None] * ax.tangents + w[:, None] * n_cap
+            ax = CentroidalAxis(ax.s, ax.points, tan / np.linalg.norm(tan, axis=1, keepdims=True), ax.mean_section_area)
         axis = ax if end == 1 else ax.reversed()
         angles.append(angle)
     return axis, angles[::-1]
