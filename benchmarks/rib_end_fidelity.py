@@ -1,0 +1,64 @@
+"""Fidelity and quality of single rib meshes, at the rib ends and in the middle (issue 3).
+
+Usage: .venv/bin/python benchmarks/rib_end_fidelity.py OUT.csv SURFACE_DIR[,SURFACE_DIR...]
+       [--parts rib_L01,...] [--curvature-weights 0.6,1.0] [--n-around 16]
+Meshes each part (one at a time, limits not enforced) and prints and writes one row per
+(surface dir, part, curvature weight): hex count, distance max / p95 (mm), volume ratio, hex
+scaled Jacobian min, hex aspect ratio p99, quad warpage max (deg), and the 95th percentile of
+the side quads' centre distance (mm) within 15 mm of either end and elsewhere.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import time
+
+import numpy as np
+import trimesh
+
+from ribwork.meshing.rib import SweepOptions, mesh_swept_surface
+
+
+def row(path: str, part_name: str, options: SweepOptions) -> dict:
+    t0 = time.perf_counter()
+    part, q, f = mesh_swept_surface(path, part_name, options, quality_limits=None, fidelity_limits=None)
+    surface = trimesh.load(path)
+    _, dist, _ = trimesh.proximity.closest_point(surface, part.points[part.quads].mean(axis=1))
+    s = np.asarray(part.info["station_s_mm"])
+    side = part.quad_block != 5
+    s_q = s[part.quad_station]
+    end = side & ((s_q - s[0] < 15.0) | (s[-1] - s_q < 15.0))
+    return {"hex": len(part.hexes), "dist_max_mm": f["dist_max_mm"], "dist_p95_mm": f["dist_p95_mm"],
+            "volume_ratio": f["volume_ratio"], "hex_sj_min": q["hex_sj_min"], "hex_ar_p99": q["hex_ar_p99"],
+            "quad_warp_max_deg": q["quad_warp_max"],
+            "centre_p95_ends_mm": float(np.percentile(dist[end], 95)),
+            "centre_p95_middle_mm": float(np.percentile(dist[side & ~end], 95)),
+            "cap_centre_max_mm": float(dist[~side].max()),
+            "insets_mm": "/".join(f"{x:.2f}" for x in part.info["insets_mm"]),
+            "seconds": time.perf_counter() - t0}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("out")
+    ap.add_argument("surface_dirs")
+    ap.add_argument("--parts", default=",".join(f"rib_L{k:02d}" for k in range(1, 13)))
+    ap.add_argument("--curvature-weights", default="0.6,1.0")
+    ap.add_argument("--n-around", type=int, default=16)
+    args = ap.parse_args()
+    rows = []
+    for d in args.surface_dirs.split(","):
+        for name in args.parts.split(","):
+            for cw in (float(c) for c in args.curvature_weights.split(",")):
+                r = {"surface_dir": d, "part": name, "curvature_weight": cw,
+                     **row(f"{d}/{name}.stl", name, SweepOptions(n_around=args.n_around, curvature_weight=cw))}
+                rows.append(r)
+                print(" ".join(f"{k}={v:.3f}" if isinstance(v, float) else f"{k}={v}" for k, v in r.items()), flush=True)
+    with open(args.out, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+
+
+if __name__ == "__main__":
+    main()
