@@ -213,7 +213,12 @@ def align_ends(surf: SurfaceArrays, axis: CentroidalAxis, element_length: float)
         seg = new.s >= s_b
         turn = np.arccos(np.clip(np.einsum("ij,ij->i", new.tangents[seg][:-1], new.tangents[seg][1:]), -1.0, 1.0))
         kappa = turn / np.maximum(np.diff(new.s[seg]), 1e-9)
-        if kappa.size and kappa.max() * half <= 0.75:
+        # And the new end must be what it was built for, a flat face square to the path: the plane
+        # just inside it cuts a full section (a rounded or ragged end keeps the old treatment).
+        p_in, t_in = new.at(new.length - min(0.5, 0.1 * radius))
+        sec_in = cross_section(surf, p_in[0], t_in[0], max_offset=radius)
+        full = sec is not None and sec_in is not None and sec_in.area >= 0.7 * sec.area
+        if kappa.size and kappa.max() * half <= 0.75 and full:
             ax = new
         else:
             blend_end = min(blend * max(1.0, angle / 7.5), 0.45 * ax.length)
