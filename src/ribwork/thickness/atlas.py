@@ -164,15 +164,73 @@ def face_pattern(values: np.ndarray, t: np.ndarray) -> np.ndarray:
     return c0 + c1 * np.cos(w) + s1 * np.sin(w) + c2 * np.cos(2 * w)
 
 
-def pattern(faces_row, profile: pd.DataFrame, s: np.ndarray, t: np.ndarray, alpha: float) -> np.ndarray:
-    """log of the regional pattern on the (s, t) grid: log face(t) + alpha log g(s), (n_s, n_t)."""
+@dataclass(frozen=True)
+class SectionShape:
+    """The around-section pattern's calibrated shape (all relative: only ratios matter).
+
+    cutaneous_ratio: cutaneous / pleural face value, < 1 (pleural thickest);
+    margin_ratio: margin (superior and inferior) / cutaneous value, < 1 (margins thinnest);
+    face_width: exponent gamma of the face weight cos^2(2 pi t)^gamma: 1 is the plain cosine
+    blend, below 1 widens the faces into plateaus and narrows the margin bands, above 1 the reverse.
+    """
+
+    cutaneous_ratio: float
+    margin_ratio: float
+    face_width: float
+
+
+#: Bounds of the section shape. They keep every documented ordering strict (pleural >
+#: cutaneous > margins, literature.md 3) and inside the recalled mid-lateral ranges
+#: (pleural 1.0-1.5, cutaneous 0.6-0.9, margins 0.4-0.8 mm: cutaneous / pleural 0.4-0.9,
+#: margins / cutaneous 0.45-0.95), and the face weight smooth: gamma >= 1/2 (below, the margin
+#: dip becomes a cusp that a coarser mesh samples differently).
+SHAPE_BOUNDS = {"cutaneous_ratio": (0.4, 0.9), "margin_ratio": (0.45, 0.95), "face_width": (0.5, 2.0)}
+
+
+def section_pattern(shape: SectionShape, t: np.ndarray, margin_asymmetry: float = 0.0) -> np.ndarray:
+    """Periodic around-section factor F(t) (pleural face = 1) at t = 0 pleural, 1/4 superior,
+    1/2 cutaneous, 3/4 inferior:
+
+    F = M(t) + w(t) [(C - M(t)) + (1 - C) (1 + cos 2 pi t) / 2],  w = (cos^2 2 pi t)^gamma,
+
+    with C the cutaneous and M(t) = M (1 + margin_asymmetry sin 2 pi t) the margin values. F is
+    1 at t = 0, C at t = 1/2, M at the margins, between M(t) and 1 everywhere, and smooth for
+    gamma >= 1/2; margin_asymmetry (superior - inferior) / (superior + inferior) comes from the data.
+    """
+    w2 = 2 * np.pi * np.asarray(t, dtype=float)
+    c = shape.cutaneous_ratio
+    m = shape.cutaneous_ratio * shape.margin_ratio * (1.0 + margin_asymmetry * np.sin(w2))
+    w = (np.cos(w2) ** 2) ** shape.face_width
+    return m + w * ((c - m) + (1.0 - c) * 0.5 * (1.0 + np.cos(w2)))
+
+
+def face_shape(faces_row) -> tuple[SectionShape, float]:
+    """The data's section shape (atlas_inputs.csv: the calibration's start) and margin asymmetry."""
+    p, sup, c, inf = (float(faces_row[k]) for k in FACES)
+    margin = 0.5 * (sup + inf)
+    return SectionShape(c / p, margin / c, 1.0), (sup - inf) / (sup + inf)
+
+
+def along_profile(profile: pd.DataFrame, s: np.ndarray) -> np.ndarray:
+    """The longitudinal factor g(s) (monotone PCHIP through atlas_profile.csv, held at the ends)."""
     from scipy.interpolate import PchipInterpolator
 
     g = PchipInterpolator(profile["s"].to_numpy(float), profile["factor"].to_numpy(float),
                           extrapolate=False)(s)
-    g = np.where(np.isnan(g), np.interp(s, profile["s"], profile["factor"]), g)
-    f = face_pattern(np.array([faces_row[k] for k in FACES], dtype=float), t)
-    return np.log(np.clip(f, 1e-3, None))[None, :] + alpha * np.log(g)[:, None]
+    return np.where(np.isnan(g), np.interp(s, profile["s"], profile["factor"]), g)
+
+
+def pattern(faces_row, profile: pd.DataFrame, s: np.ndarray, t: np.ndarray, alpha: float,
+            shape: SectionShape | None = None) -> np.ndarray:
+    """log of the regional pattern on the (s, t) grid: log F(t) + alpha log g(s), (n_s, n_t).
+
+    F is :func:`section_pattern` with ``shape`` (default: the data's face values, gamma = 1).
+    An exponent on log F separate from alpha would be redundant: the pattern is rescaled to
+    [0, 1] before the monotone map, so only the ratio of the two exponents counts.
+    """
+    start, asym = face_shape(faces_row)
+    f = section_pattern(shape or start, t, asym)
+    return np.log(f)[None, :] + alpha * np.log(along_profile(profile, s))[:, None]
 
 
 def stand_in_grid(q: np.ndarray, lo: float, hi: float, a: float, b: float) -> np.ndarray:
@@ -217,21 +275,50 @@ def uniform_measure(n_s: int = 121, n_t: int = 48) -> MeshMeasure:
 TOLERANCES = {"unweighted_mean": 0.05, "unweighted_std": 0.15, "weighted_mean": 0.05,
               "weighted_std": 0.15, "min": 0.10, "max": 0.10}
 
-#: Weight of each statistic's residual in the calibration. The area-weighted standard deviation
-#: counts a quarter: on a mesh whose shell areas barely vary it nearly equals the unweighted one,
-#: so the paper's much larger weighted SDs cannot be met together with its unweighted SDs; the
-#: atlas then reproduces the paper's node-level distribution and the weighted SD's miss is left
-#: to show the difference between the meshes (see data/thickness/README.md).
+#: Weight of each statistic's residual in the calibration: all six at full weight. (Until
+#: 2026-12 the area-weighted SD counted a quarter, on the belief that shell areas barely vary on
+#: this mesh; they vary by a coefficient of variation of 0.2-0.34 per rib, curvature-graded
+#: contours and end caps, and the section shape is now calibrated to use that.)
 OBJECTIVE_WEIGHTS = {"unweighted_mean": 1.0, "unweighted_std": 1.0, "weighted_mean": 1.0,
-                     "weighted_std": 0.25, "min": 1.0, "max": 1.0}
+                     "weighted_std": 1.0, "min": 1.0, "max": 1.0}
+
+#: Inside 0.8 of its tolerance band a statistic's residual is its relative error / tolerance;
+#: beyond, it grows BAND_STEEPNESS times faster. So where all six targets cannot be met together
+#: (the weighted SDs of some ribs: :func:`weighted_std_bound`) the fit keeps the five reachable
+#: ones inside their bands and leaves the miss on the unreachable one, instead of spreading a
+#: miss over two statistics.
+BAND_EDGE = 0.8
+BAND_STEEPNESS = 10.0
+
+#: Parameter vector of :func:`calibrate_rib` and its bounds. a >= 1 gives the beta map a finite
+#: slope at the thin end and b >= 3/4 a moderate one at the thick end (a needle-thin extreme is
+#: sampled by one mesh and missed by another: with a or b near 1/2 Table 1's minimum and SD
+#: changed by 3-5 % between the quick and default meshes), alpha within [1/4, 4] keeps both the
+#: along-rib and the around-section pattern in play, and SHAPE_BOUNDS keep the orderings.
+PARAMETERS = ("lo", "hi", "a", "b", "alpha", "cutaneous_ratio", "margin_ratio", "face_width")
+
+
+def _bounds():
+    lower = np.array([0.02, 0.1, np.log(1.0), np.log(0.75), np.log(0.25), SHAPE_BOUNDS["cutaneous_ratio"][0],
+                      SHAPE_BOUNDS["margin_ratio"][0], np.log(SHAPE_BOUNDS["face_width"][0])])
+    upper = np.array([2.0, 5.0, np.log(20.0), np.log(20.0), np.log(4.0), SHAPE_BOUNDS["cutaneous_ratio"][1],
+                      SHAPE_BOUNDS["margin_ratio"][1], np.log(SHAPE_BOUNDS["face_width"][1])])
+    return lower, upper
+
+
+def _banded(z: np.ndarray) -> np.ndarray:
+    excess = np.maximum(np.abs(z) - BAND_EDGE, 0.0)
+    return z + BAND_STEEPNESS * np.sign(z) * excess
 
 
 def calibrate_rib(faces_row, profile, target: dict, measure: MeshMeasure, s_grid, t_grid):
-    """Fit (lo, hi, a, b, alpha) so the statistics of the mapped mesh match ``target``.
+    """Fit the beta map (lo, hi, a, b), the along-rib exponent alpha and the section shape
+    (:class:`SectionShape`) so the statistics of the mapped mesh match ``target``.
 
-    Residuals are relative errors divided by their tolerance, so a value of 1 is at the edge of
-    the target band; scipy.optimize.least_squares (trust-region reflective) from a fixed start,
-    which makes the calibration deterministic. Returns (grid (n_s, n_t), params, statistics).
+    Residuals are relative errors divided by their tolerance (1 = the edge of the target band),
+    banded (:data:`BAND_EDGE`); scipy.optimize.least_squares (trust-region reflective) from the
+    data's pattern as a fixed start, which makes the calibration deterministic. Returns
+    (grid (n_s, n_t), params, statistics).
     """
     from scipy.optimize import least_squares
 
@@ -243,32 +330,35 @@ def calibrate_rib(faces_row, profile, target: dict, measure: MeshMeasure, s_grid
     goal = np.array([target[k] for k in keys])
     tol = np.array([TOLERANCES[k] for k in keys])
     importance = np.array([OBJECTIVE_WEIGHTS[k] for k in keys])
+    start, asym = face_shape(faces_row)
+    log_g = np.log(along_profile(profile, s_grid))
+
+    def grid_of(x):
+        lo, hi, log_a, log_b, log_alpha, c_ratio, m_ratio, log_gamma = x
+        f = section_pattern(SectionShape(c_ratio, m_ratio, float(np.exp(log_gamma))), t_grid, asym)
+        q = np.log(f)[None, :] + np.exp(log_alpha) * log_g[:, None]
+        return stand_in_grid(q, lo, hi, np.exp(log_a), np.exp(log_b))
 
     def stats_of(x):
-        lo, hi, log_a, log_b, log_alpha = x
-        grid = stand_in_grid(pattern(faces_row, profile, s_grid, t_grid, np.exp(log_alpha)), lo, hi,
-                             np.exp(log_a), np.exp(log_b))
+        grid = grid_of(x)
         nodal = weights @ grid.ravel()
         elem = element_thickness(nodal, measure.shells, measure.n_corners)
         return grid, shell_statistics(nodal, elem, measure.areas)
 
     def residuals(x):
         _, st = stats_of(x)
-        return importance * (np.array([st[k] for k in keys]) - goal) / (tol * goal)
+        return importance * _banded((np.array([st[k] for k in keys]) - goal) / (tol * goal))
 
-    # Bounds keep the atlas anatomical and mesh-robust: a >= 1 gives the map a finite slope at
-    # the thin end and b >= 3/4 a moderate one at the thick end (a needle-thin extreme is sampled
-    # by one mesh and missed by another: with a or b near 1/2 Table 1's minimum and SD changed by
-    # 3-5 % between the quick and default meshes of the meshing stage), and alpha within [1/4, 4]
-    # keeps both the along-rib and the around-section pattern in play.
-    x0 = np.array([target["min"], target["max"], np.log(1.5), np.log(1.5), 0.0])
-    lower = np.array([0.02, 0.1, 0.0, np.log(0.75), np.log(0.25)])
-    upper = np.array([2.0, 5.0, np.log(20.0), np.log(20.0), np.log(4.0)])
-    fit = least_squares(residuals, x0, bounds=(lower, upper), x_scale=np.array([0.1, 0.3, 0.5, 0.5, 0.5]),
-                        diff_step=1e-4, max_nfev=600)
+    lower, upper = _bounds()
+    x0 = np.clip(np.array([target["min"], target["max"], np.log(1.5), np.log(1.5), 0.0, start.cutaneous_ratio,
+                           start.margin_ratio, 0.0]), lower, upper)
+    fit = least_squares(residuals, x0, bounds=(lower, upper),
+                        x_scale=np.array([0.1, 0.3, 0.5, 0.5, 0.5, 0.1, 0.1, 0.3]), diff_step=1e-4, max_nfev=800)
     grid, st = stats_of(fit.x)
-    params = {"lo": fit.x[0], "hi": fit.x[1], "a": float(np.exp(fit.x[2])), "b": float(np.exp(fit.x[3])),
-              "alpha": float(np.exp(fit.x[4])), "cost": float(fit.cost), "nfev": int(fit.nfev)}
+    params = {"lo": float(fit.x[0]), "hi": float(fit.x[1]), "a": float(np.exp(fit.x[2])),
+              "b": float(np.exp(fit.x[3])), "alpha": float(np.exp(fit.x[4])),
+              "cutaneous_ratio": float(fit.x[5]), "margin_ratio": float(fit.x[6]),
+              "face_width": float(np.exp(fit.x[7])), "cost": float(fit.cost), "nfev": int(fit.nfev)}
     return grid, params, st
 
 
@@ -303,6 +393,6 @@ def calibrate_atlas(faces: pd.DataFrame, profile: pd.DataFrame, table1: pd.DataF
             rows.append({"rib": level, "statistic": k, "target": target[k], "calibrated": st[k],
                          "abs_diff": st[k] - target[k], "rel_diff": rel, "tolerance": TOLERANCES[k],
                          "within_tolerance": abs(rel) <= TOLERANCES[k],
-                         "lo": params["lo"], "hi": params["hi"], "a": params["a"], "b": params["b"],
-                         "alpha": params["alpha"], "measure": "mesh" if level in measures else "uniform"})
+                         **{k: params[k] for k in PARAMETERS},
+                         "measure": "mesh" if level in measures else "uniform"})
     return atlas, pd.DataFrame(rows)
