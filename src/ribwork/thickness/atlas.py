@@ -283,10 +283,11 @@ OBJECTIVE_WEIGHTS = {"unweighted_mean": 1.0, "unweighted_std": 1.0, "weighted_me
                      "weighted_std": 1.0, "min": 1.0, "max": 1.0}
 
 #: Inside 0.8 of its tolerance band a statistic's residual is its relative error / tolerance;
-#: beyond, it grows BAND_STEEPNESS times faster. So where all six targets cannot be met together
-#: (the weighted SDs of some ribs: :func:`weighted_std_bound`) the fit keeps the five reachable
-#: ones inside their bands and leaves the miss on the unreachable one, instead of spreading a
-#: miss over two statistics.
+#: beyond, it grows BAND_STEEPNESS times faster: the fit first brings every statistic inside its
+#: band and does not trade one that is inside for a smaller error elsewhere. A target this mesh
+#: provably cannot reach (the weighted SD above :func:`weighted_std_bound`) keeps its full weight
+#: but no band: its band cannot be entered, and the steep part would only pull the reachable
+#: statistics (the unweighted SD first) out of theirs; it then comes as close as they allow.
 BAND_EDGE = 0.8
 BAND_STEEPNESS = 10.0
 
@@ -311,14 +312,16 @@ def _banded(z: np.ndarray) -> np.ndarray:
     return z + BAND_STEEPNESS * np.sign(z) * excess
 
 
-def calibrate_rib(faces_row, profile, target: dict, measure: MeshMeasure, s_grid, t_grid):
+def calibrate_rib(faces_row, profile, target: dict, measure: MeshMeasure, s_grid, t_grid,
+                  unreachable: tuple = ()):
     """Fit the beta map (lo, hi, a, b), the along-rib exponent alpha and the section shape
     (:class:`SectionShape`) so the statistics of the mapped mesh match ``target``.
 
     Residuals are relative errors divided by their tolerance (1 = the edge of the target band),
     banded (:data:`BAND_EDGE`); scipy.optimize.least_squares (trust-region reflective) from the
     data's pattern as a fixed start, which makes the calibration deterministic. Returns
-    (grid (n_s, n_t), params, statistics).
+    (grid (n_s, n_t), params, statistics). Statistics named in ``unreachable`` (proved so on
+    this mesh) are not banded.
     """
     from scipy.optimize import least_squares
 
@@ -330,6 +333,7 @@ def calibrate_rib(faces_row, profile, target: dict, measure: MeshMeasure, s_grid
     goal = np.array([target[k] for k in keys])
     tol = np.array([TOLERANCES[k] for k in keys])
     importance = np.array([OBJECTIVE_WEIGHTS[k] for k in keys])
+    banded = np.array([k not in unreachable for k in keys])
     start, asym = face_shape(faces_row)
     log_g = np.log(along_profile(profile, s_grid))
 
@@ -347,7 +351,8 @@ def calibrate_rib(faces_row, profile, target: dict, measure: MeshMeasure, s_grid
 
     def residuals(x):
         _, st = stats_of(x)
-        return importance * _banded((np.array([st[k] for k in keys]) - goal) / (tol * goal))
+        z = (np.array([st[k] for k in keys]) - goal) / (tol * goal)
+        return importance * np.where(banded, _banded(z), z)
 
     lower, upper = _bounds()
     x0 = np.clip(np.array([target["min"], target["max"], np.log(1.5), np.log(1.5), 0.0, start.cutaneous_ratio,
@@ -360,6 +365,37 @@ def calibrate_rib(faces_row, profile, target: dict, measure: MeshMeasure, s_grid
               "cutaneous_ratio": float(fit.x[5]), "margin_ratio": float(fit.x[6]),
               "face_width": float(np.exp(fit.x[7])), "cost": float(fit.cost), "nfev": int(fit.nfev)}
     return grid, params, st
+
+
+def nodal_areas(measure: MeshMeasure) -> np.ndarray:
+    """(n_nodes,) each node's share of the shell area: sum over its shells of area / corners, mm^2."""
+    a = np.zeros(len(measure.s))
+    share = measure.areas / measure.n_corners
+    for c in range(4):
+        use = c < measure.n_corners
+        np.add.at(a, measure.shells[use, c], share[use])
+    return a
+
+
+def weighted_std_bound(measure: MeshMeasure, target: dict) -> float:
+    """Upper bound (mm) on the area-weighted SD of ANY nodal thickness field on this mesh whose
+    other statistics are inside their bands (unweighted mean within 5 %, unweighted SD at most
+    15 % above ``target``, nodes within 10 % of the range ends).
+
+    The element thickness is the mean of its corners, so by Jensen sum A_e (h_e - c)^2 <=
+    sum_j a_j (h_j - c)^2 with a_j the nodal areas (:func:`nodal_areas`); the weighted variance
+    is smallest about the weighted mean, so c may be the unweighted mean. Maximising
+    sum a_j d_j^2 over squared deviations d_j^2 in [0, E] (E from the widened range) with
+    sum d_j^2 <= n (1.15 SD)^2 is a linear programme solved by filling the largest-area nodes
+    first. A target above this bound cannot be met on this mesh by any atlas, ordered or not.
+    """
+    a = np.sort(nodal_areas(measure))[::-1]
+    n = len(a)
+    mean = target["unweighted_mean"]
+    e_max = max((1.1 * target["max"] - 0.95 * mean) ** 2, (1.05 * mean - 0.9 * target["min"]) ** 2)
+    budget = n * ((1.0 + TOLERANCES["unweighted_std"]) * target["unweighted_std"]) ** 2
+    e = np.clip(budget - e_max * np.arange(n), 0.0, e_max)  # e_max on the first nodes, the rest left over
+    return float(np.sqrt(np.sum(a * e) / a.sum()))
 
 
 def read_table1(path: str | Path) -> pd.DataFrame:
@@ -386,13 +422,26 @@ def calibrate_atlas(faces: pd.DataFrame, profile: pd.DataFrame, table1: pd.DataF
     for level in range(1, 13):
         target = {k: float(table1.loc[level, k]) for k in STATISTICS}
         measure = measures.get(level) or uniform_measure()
-        grid, params, st = calibrate_rib(faces.loc[level], profile, target, measure, s_grid, t_grid)
+        bound = weighted_std_bound(measure, target)
+        unreachable = ("weighted_std",) if bound < (1.0 - TOLERANCES["weighted_std"]) * target["weighted_std"] else ()
+        grid, params, st = calibrate_rib(faces.loc[level], profile, target, measure, s_grid, t_grid, unreachable)
         atlas[level] = RibAtlas(level, s_grid, t_grid, grid)
         for k in STATISTICS:
             rel = st[k] / target[k] - 1.0
+            within = abs(rel) <= TOLERANCES[k]
+            note = "fit to Table 1 on this mesh (agreement follows from the calibration, not a validation)"
+            if k in unreachable:
+                note = (f"unreachable on this mesh: no nodal field with the other statistics in their bands "
+                        f"has a weighted SD above {bound:.3f} mm (weighted_std_bound); not banded in the fit")
+            elif not within and k in ("unweighted_std", "weighted_std"):
+                note = ("missed: the ordered stand-in's weighted SD stays at or below its unweighted SD on this "
+                        "mesh, so both SDs cannot be in their bands")
+            elif not within:
+                note = "missed"
             rows.append({"rib": level, "statistic": k, "target": target[k], "calibrated": st[k],
                          "abs_diff": st[k] - target[k], "rel_diff": rel, "tolerance": TOLERANCES[k],
-                         "within_tolerance": abs(rel) <= TOLERANCES[k],
+                         "within_tolerance": within, "weighted_std_bound": bound if k == "weighted_std" else np.nan,
+                         "note": note,
                          **{k: params[k] for k in PARAMETERS},
                          "measure": "mesh" if level in measures else "uniform"})
     return atlas, pd.DataFrame(rows)

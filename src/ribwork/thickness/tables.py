@@ -15,6 +15,22 @@ from ribwork.thickness.statistics import STATISTICS, element_thickness, shell_st
 #: Whole-ribcage tolerance (issue 4): mean and standard deviation within 5 %; range ends 10 %.
 WHOLE_TOLERANCES = {"mean": 0.05, "std": 0.05, "min": 0.10, "max": 0.10}
 
+#: What each whole-ribcage row compares. The paper does not define its "0.67 +/- 0.37 mm"; pooling
+#: its own per-rib Table 1 values (law of total variance) gives 0.671 +/- 0.405 mm from the
+#: weighted columns with equal rib weights (0.660 +/- 0.393 with this mesh's rib areas) and
+#: 0.653 +/- 0.282 from the unweighted ones (0.639 +/- 0.265 with this mesh's node counts): the mean
+#: matches the weighted pooling and the SD is far nearer it, so the area-weighted whole-ribcage
+#: statistics are the targets and the unweighted ones are shown for information.
+WHOLE_COMPARED_AS = {
+    "unweighted_mean": "whole ribcage, unweighted over all cortical nodes (information only: not the paper's statistic)",
+    "unweighted_std": "whole ribcage, unweighted over all cortical nodes (information only: not the paper's statistic)",
+    "weighted_mean": "whole ribcage, area-weighted over all cortical shells, both sides (the paper's 0.67 mm)",
+    "weighted_std": "whole ribcage, area-weighted over all cortical shells, both sides (the paper's 0.37 mm)",
+    "min": "whole ribcage, over all cortical nodes (the paper's 0.21 mm)",
+    "max": "whole ribcage, over all cortical nodes (the paper's 2.63 mm)",
+}
+WHOLE_INFORMATION_ONLY = ("unweighted_mean", "unweighted_std")
+
 
 def _gather(nodal_csv: str | Path, mesh_dir: str | Path):
     nodal = pd.read_csv(nodal_csv)
@@ -86,16 +102,23 @@ def table1(nodal_csv: str | Path, mesh_dir: str | Path, reference_csv: str | Pat
         comparison.append({"rib": "all", "statistic": column, "paper": ref, "ribwork": allrow[column],
                            "abs_diff": allrow[column] - ref, "rel_diff": rel,
                            "tolerance": WHOLE_TOLERANCES[stat],
-                           "within_tolerance": bool(abs(rel) <= WHOLE_TOLERANCES[stat])})
+                           "within_tolerance": bool(abs(rel) <= WHOLE_TOLERANCES[stat]),
+                           "target": column not in WHOLE_INFORMATION_ONLY,
+                           "compared_as": WHOLE_COMPARED_AS[column]})
     comp = pd.DataFrame(comparison)
+    comp["target"] = comp["target"].fillna(True).astype(bool)
+    comp["compared_as"] = comp["compared_as"].fillna("per rib, both sides pooled (Table 1)")
     write_csv(comparison_csv, comp, float_format="%.4f")
     if summary_md is not None:
-        inside = int(comp["within_tolerance"].sum())
+        targets = comp[comp["target"]]
+        inside = int(targets["within_tolerance"].sum())
         write_text(summary_md, (
             f"Over all {int(allrow['n_nodes'])} cortical nodes the mapped thickness is "
-            f"{allrow['unweighted_mean']:.3f} ± {allrow['unweighted_std']:.3f} mm (unweighted) and "
-            f"{allrow['weighted_mean']:.3f} ± {allrow['weighted_std']:.3f} mm (area-weighted), range "
-            f"{allrow['min']:.3f}–{allrow['max']:.3f} mm (paper: {whole['mean']:.2f} ± {whole['std']:.2f} mm, "
-            f"range {whole['min']:.2f}–{whole['max']:.2f} mm). {inside} of {len(comp)} compared statistics "
-            f"are within their tolerance.\n"))
+            f"{allrow['weighted_mean']:.3f} ± {allrow['weighted_std']:.3f} mm area-weighted over the shells "
+            f"(the statistic the paper's whole-ribcage {whole['mean']:.2f} ± {whole['std']:.2f} mm most plausibly "
+            f"is: pooling the paper's own per-rib weighted values gives its mean) and "
+            f"{allrow['unweighted_mean']:.3f} ± {allrow['unweighted_std']:.3f} mm unweighted over the nodes, range "
+            f"{allrow['min']:.3f}–{allrow['max']:.3f} mm (paper: range {whole['min']:.2f}–{whole['max']:.2f} mm). "
+            f"{inside} of {len(targets)} target statistics are within their tolerance "
+            f"({len(comp) - len(targets)} unweighted whole-ribcage rows are shown for information only).\n"))
     return table
