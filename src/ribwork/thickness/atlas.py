@@ -320,7 +320,9 @@ def calibrate_rib(faces_row, profile, target: dict, measure: MeshMeasure, s_grid
     Residuals are relative errors divided by their tolerance (1 = the edge of the target band),
     banded (:data:`BAND_EDGE`); scipy.optimize.least_squares (trust-region reflective) from the
     data's pattern as a fixed start, which makes the calibration deterministic. Returns
-    (grid (n_s, n_t), params, statistics). Statistics named in ``unreachable`` (proved so on
+    (grid (n_s, n_t), params, statistics). The tolerances (1e-5) stop the fit once the statistics
+    move by well under 0.1 %; an unreachable target pulling against the bands of the others
+    would otherwise creep for hundreds of evaluations. Statistics named in ``unreachable`` (proved so on
     this mesh) are not banded.
     """
     from scipy.optimize import least_squares
@@ -358,7 +360,8 @@ def calibrate_rib(faces_row, profile, target: dict, measure: MeshMeasure, s_grid
     x0 = np.clip(np.array([target["min"], target["max"], np.log(1.5), np.log(1.5), 0.0, start.cutaneous_ratio,
                            start.margin_ratio, 0.0]), lower, upper)
     fit = least_squares(residuals, x0, bounds=(lower, upper),
-                        x_scale=np.array([0.1, 0.3, 0.5, 0.5, 0.5, 0.1, 0.1, 0.3]), diff_step=1e-4, max_nfev=800)
+                        x_scale=np.array([0.1, 0.3, 0.5, 0.5, 0.5, 0.1, 0.1, 0.3]), diff_step=1e-4,
+                        ftol=1e-5, xtol=1e-5, max_nfev=400)
     grid, st = stats_of(fit.x)
     params = {"lo": float(fit.x[0]), "hi": float(fit.x[1]), "a": float(np.exp(fit.x[2])),
               "b": float(np.exp(fit.x[3])), "alpha": float(np.exp(fit.x[4])),
