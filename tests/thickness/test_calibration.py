@@ -88,9 +88,9 @@ def test_orderings_hold_for_every_calibrated_rib(calibrated):
 
 def test_calibration_is_deterministic(inputs, calibrated):
     faces, profile, table1 = inputs
-    again, _ = calibrate_atlas(faces, profile, table1, {level: graded_measure() for level in (1, 5)},
+    again, _ = calibrate_atlas(faces, profile, table1, {level: graded_measure() for level in (6, 7)},
                                len(S_GRID), len(T_GRID))
-    for level in (1, 5):
+    for level in (6, 7):
         np.testing.assert_array_equal(calibrated[0][level].thickness, again[level].thickness)
 
 

@@ -120,3 +120,20 @@ def test_stand_in_atlas_is_deterministic(ribcage_dir, stage, tmp_path):
     assert (tmp_path / "atlas.csv").read_bytes() == (out / "atlas.csv").read_bytes()
     residuals = pd.read_csv(tmp_path / "residuals.csv")
     assert set(residuals["statistic"]) == set(STATISTICS) and len(residuals) == 12 * len(STATISTICS)
+
+
+def test_comparison_says_which_whole_ribcage_statistic_it_compares(stage):
+    # The paper's whole-ribcage 0.67 +/- 0.37 mm is taken as the area-weighted statistic
+    # (data/reference/README.md): those rows are targets, the unweighted ones information only,
+    # and the summary counts targets only.
+    _, out, _ = stage
+    comp = pd.read_csv(out / "comparison.csv", dtype={"rib": str}).set_index(["rib", "statistic"])
+    whole = comp.loc["all"]
+    assert whole.loc["weighted_mean", "target"] and whole.loc["weighted_std", "target"]
+    assert not whole.loc["unweighted_mean", "target"] and not whole.loc["unweighted_std", "target"]
+    assert "area-weighted" in whole.loc["weighted_std", "compared_as"]
+    assert "information only" in whole.loc["unweighted_std", "compared_as"]
+    per_rib = comp.drop(index="all", level="rib")
+    assert per_rib["target"].all()
+    n_targets = int(comp["target"].sum())
+    assert f"of {n_targets} target statistics" in (out / "summary.md").read_text()

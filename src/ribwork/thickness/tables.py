@@ -59,6 +59,15 @@ def _stats(parts) -> dict:
                             np.concatenate([p["areas"] for p in parts]))
 
 
+def _missed_sentence(targets: pd.DataFrame) -> str:
+    missed = targets[~targets["within_tolerance"]]
+    if missed.empty:
+        return "."
+    items = [f"{'whole ribcage' if r.rib == 'all' else 'rib ' + str(r.rib)} {r.statistic.replace('_', ' ')} "
+             f"({100 * r.rel_diff:+.0f} %)" for r in missed.itertuples()]
+    return "; outside: " + ", ".join(items) + "."
+
+
 def table1(nodal_csv: str | Path, mesh_dir: str | Path, reference_csv: str | Path,
            whole_reference_csv: str | Path, table_csv: str | Path, by_side_csv: str | Path,
            comparison_csv: str | Path, summary_md: str | Path | None = None) -> pd.DataFrame:
@@ -120,5 +129,6 @@ def table1(nodal_csv: str | Path, mesh_dir: str | Path, reference_csv: str | Pat
             f"{allrow['unweighted_mean']:.3f} ± {allrow['unweighted_std']:.3f} mm unweighted over the nodes, range "
             f"{allrow['min']:.3f}–{allrow['max']:.3f} mm (paper: range {whole['min']:.2f}–{whole['max']:.2f} mm). "
             f"{inside} of {len(targets)} target statistics are within their tolerance "
-            f"({len(comp) - len(targets)} unweighted whole-ribcage rows are shown for information only).\n"))
+            f"({len(comp) - len(targets)} unweighted whole-ribcage rows are shown for information only)"
+            + _missed_sentence(targets) + "\n"))
     return table
