@@ -21,7 +21,7 @@ from ribwork.meshing.surface_checks import load_surface
 
 #: As mesh_ribcage sweeps the sternum.
 OPTIONS = SweepOptions(element_length=4.0, n_around=24, n_through=1, axis="principal", axis_smoothing=6.0,
-                       min_elongation=2.0)
+                       min_elongation=2.0, ring_fraction=0.35)
 QUALITY_ONLY = QualityThresholds(p99_aspect_ratio=8.0, max_warpage_deg=15.0)
 
 
@@ -51,6 +51,8 @@ def test_sternum_meets_quality_limits(surfaces, tmp_path, rotation_seed):
     assert q["hex_sj_min"] >= limits.hex_min_scaled_jacobian
     assert q["quad_sj_min"] >= limits.quad_min_scaled_jacobian
     assert max(q["hex_ar_max"], q["quad_ar_max"]) <= limits.max_aspect_ratio
+    # issue 3: 99th percentile of the hex aspect ratio <= 4 (4.4 with the ribs' ring fraction 0.45)
+    assert q["hex_ar_p99"] <= limits.p99_aspect_ratio
     # Close to its surface: the xiphoid's step in section size costs some tenths of a mm.
     assert f["dist_max_mm"] <= 0.6 and f["dist_p95_mm"] <= 0.2
     assert abs(f["volume_ratio"] - 1.0) <= 0.01

@@ -41,6 +41,7 @@ rule mesh_ribcage:
         sternum=MESHING["sternum"],
         sternum_n_around=MESHING["sternum_n_around"],
         sternum_element_length=MESHING["sternum_element_length"],
+        sternum_ring_fraction=MESHING["sternum_ring_fraction"],
         symmetry_tolerance=MESHING["symmetry_tolerance"],
         axis_spacing=MESHING["axis_spacing"],
         curvature_weight=MESHING["curvature_weight"],

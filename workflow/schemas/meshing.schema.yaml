@@ -163,3 +163,12 @@ properties:
         type: number
         default: 0.01
         description: Largest allowed relative difference of the enclosed volume from the input surface's.
+  sternum_ring_fraction:
+    type: number
+    exclusiveMinimum: 0
+    exclusiveMaximum: 1
+    default: 0.35
+    description: >
+      Thickness of the sternum's O-grid ring of elements as a fraction of the section half-size
+      (the ribs use 0.45; on the thin sternal plate 0.35 keeps the 99th percentile of the hex
+      aspect ratio below 4).

@@ -75,7 +75,7 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
                  intercostal_element_size: float = 3.0, intercostal_max_gap: float = 40.0,
                  vertebra_voxel_size: float = 4.0, discs: bool = False,
                  sternum: bool = True, sternum_attachment_distance: float = 5.0,
-                 threads: int = 1) -> pd.DataFrame:
+                 threads: int = 1, sternum_ring_fraction: float = 0.35) -> pd.DataFrame:
     """Mesh every rib, costal cartilage and the sternum found in ``surface_dir`` (STL, mm) and
     write the mesh outputs to ``out_dir``. Returns the quality table (one row per part).
 
@@ -96,7 +96,9 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
     cortical shells; section planes normal to its long principal axis); the sternum's surface
     nodes within ``sternum_attachment_distance`` (mm) of a costal cartilage's sternal end form the
     node set ``sternum_costal_attachment``, and each such cartilage end is tied to the sternum's
-    cortical shells there.
+    cortical shells there. ``sternum_ring_fraction``: O-grid ring thickness / section half-size of
+    the sternum (0.35: the ring's elements across the plate's 5-14 mm thickness stay compact
+    enough for the aspect-ratio limits; at the ribs' 0.45 the 99th percentile is 4.4 > 4).
     """
     import numba
 
@@ -197,7 +199,7 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
     if sternum and sternum_path.is_file():
         st_opt = SweepOptions(element_length=sternum_element_length, n_around=sternum_n_around, n_through=1,
                               axis_spacing=axis_spacing, curvature_weight=curvature_weight, axis="principal",
-                              axis_smoothing=6.0, min_elongation=2.0)
+                              axis_smoothing=6.0, min_elongation=2.0, ring_fraction=sternum_ring_fraction)
         part, q, f = mesh_swept_surface(sternum_path, "sternum", st_opt, start_towards=np.array([0.0, 0.0, 1e4]),
                                         **(enforced if "sternum" in checked_parts else measured))
         parts.append(("sternum", "sternum", part, {"side": None, "level": None}))
