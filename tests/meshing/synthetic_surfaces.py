@@ -75,3 +75,38 @@ def random_rotation(seed: int = 3) -> np.ndarray:
     return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
                      [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
                      [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def synthetic_cartilage(bend_radius: float, turn_deg: float = 70.0, straight: float = 15.0,
+                        half_in_plane: float = 6.0, half_across: float = 4.0, spacing: float = 0.5,
+                        n_around: int = 48) -> trimesh.Trimesh:
+    """Closed triangle surface of a costal-cartilage stand-in (mm): an elliptical tube (half-sizes
+    ``half_in_plane`` in the bend plane, ``half_across`` across it; a 12 x 8 mm cartilage) along
+    a straight piece, a planar arc of ``bend_radius`` turning ``turn_deg`` and another straight
+    piece (each ``straight`` mm), with flat end caps."""
+    th = np.radians(turn_deg)
+    s_arc = bend_radius * th
+    s = np.linspace(0.0, 2 * straight + s_arc, int((2 * straight + s_arc) / spacing) + 1)
+    a = np.clip((s - straight) / bend_radius, 0.0, th)          # heading angle along the path
+    tan = np.column_stack([np.cos(a), np.sin(a), np.zeros_like(a)])
+    arc_end = np.array([straight + bend_radius * np.sin(th), bend_radius * (1 - np.cos(th)), 0.0])
+    pts = np.where((s <= straight)[:, None], np.column_stack([s, 0 * s, 0 * s]),
+                   np.where((s <= straight + s_arc)[:, None],
+                            np.column_stack([straight + bend_radius * np.sin(a), bend_radius * (1 - np.cos(a)), 0 * s]),
+                            arc_end + (s - straight - s_arc)[:, None] * tan))
+    nrm = np.cross([0.0, 0.0, 1.0], tan)                         # in the bend plane, toward its centre
+    phi = 2 * np.pi * np.arange(n_around) / n_around
+    ring = (pts[:, None, :] + (half_in_plane * np.cos(phi))[None, :, None] * nrm[:, None, :]
+            + (half_across * np.sin(phi))[None, :, None] * np.array([0.0, 0.0, 1.0]))
+    idx = np.arange(len(s) * n_around).reshape(len(s), n_around)
+    i0, i1 = idx[:-1], idx[1:]
+    j1, k1 = np.roll(i0, -1, axis=1), np.roll(i1, -1, axis=1)
+    tris = np.concatenate([np.stack([i0, j1, k1], -1).reshape(-1, 3), np.stack([i0, k1, i1], -1).reshape(-1, 3)])
+    c0, c1 = len(s) * n_around, len(s) * n_around + 1
+    verts = np.vstack([ring.reshape(-1, 3), pts[0], pts[-1]])
+    cap0 = np.column_stack([np.full(n_around, c0), np.roll(idx[0], -1), idx[0]])
+    cap1 = np.column_stack([np.full(n_around, c1), idx[-1], np.roll(idx[-1], -1)])
+    mesh = trimesh.Trimesh(verts, np.vstack([tris, cap0, cap1]), process=True)
+    if mesh.volume < 0:
+        mesh.invert()
+    return mesh

@@ -214,3 +214,43 @@ def test_folder_check_refuses_a_file_that_is_not_an_stl(broken_copy):
     (broken_copy / "cartilage_L05.stl").write_text("not a surface\n")
     with pytest.raises(RibworkInputError, match=r"cartilage_L05.stl has no triangles .*not an STL"):
         check_surface_folder(broken_copy)
+
+
+def test_cartilages_bend_no_tighter_than_their_section_allows(surface_dir):
+    # A centre line bending with a radius near its section's half-size folds the surface (and the
+    # swept mesh's section planes nearly cross); the Hermite curves did that near the rib end of
+    # cartilages 3-5 (radius 6-8 mm for a 12 mm tall section).
+    from ribwork.surfaces.placement import CARTILAGE_BEND_FACTOR, CARTILAGE_MIN_BEND
+
+    dims = pd.read_csv(surface_dir / "dimensions.csv")
+    joined = dims[dims.level <= 10]
+    assert (joined.cartilage_bend_ratio >= CARTILAGE_MIN_BEND - 1e-9).all()
+    # only rib 1's 35 mm cartilage is too short to turn from its rib end to the sternum that gently
+    gentle = joined[joined.level >= 2]
+    assert (gentle.cartilage_bend_ratio >= CARTILAGE_BEND_FACTOR - 1e-6).all(), \
+        gentle[["level", "side", "cartilage_bend_ratio"]]
+    assert (joined.cartilage_bend_radius_mm >= CARTILAGE_MIN_BEND * 5.5 - 1e-6).all()
+    assert np.isinf(dims[dims.level >= 11].cartilage_bend_radius_mm).all()    # straight tips
+
+
+def test_turn_straight_turn_cartilage_keeps_its_ends_length_and_radius():
+    # The rib-4 case of the Hermite parametrisation: the rib end leaves almost across the chord.
+    from ribwork.surfaces.build import curvature_radius
+    from ribwork.surfaces.placement import _cartilage_curve, polyline_length
+
+    tip, target = np.array([74.0, 97.0, 142.0]), np.array([16.0, 70.0, 153.0])
+    t0 = np.array([-0.43, 0.86, 0.29]) / np.linalg.norm([-0.43, 0.86, 0.29])
+    t1 = np.array([-1.0, 0.0, 0.0])
+    hermite, _ = _cartilage_curve(tip, t0, target, t1)
+    assert curvature_radius(hermite)[2:-2].min() < 7.0           # as tight as the section is tall
+    curve, radius = _cartilage_curve(tip, t0, target, t1, min_radius=6.0, length=75.0)
+    assert polyline_length(curve) == pytest.approx(75.0, rel=1e-4)
+    assert np.allclose(curve[0], tip) and np.allclose(curve[-1], target)
+    # leaves along the rib end, arrives square to the sternum (400 points: 0.2 mm chords)
+    assert (curve[1] - curve[0]) @ t0 / np.linalg.norm(curve[1] - curve[0]) > np.cos(np.radians(1.0))
+    assert (curve[-1] - curve[-2]) @ t1 / np.linalg.norm(curve[-1] - curve[-2]) > np.cos(np.radians(1.0))
+    assert radius > 14.0                                            # > 2 x the 6 mm half-size
+    assert curvature_radius(curve)[2:-2].min() >= 0.97 * radius     # nowhere tighter than its arcs
+    # too long for any such turn between these ends: the longest one, and the caller sees the shortfall
+    longest, _ = _cartilage_curve(tip, t0, target, t1, min_radius=6.0, length=200.0)
+    assert polyline_length(longest) < 100.0

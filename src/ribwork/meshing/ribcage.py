@@ -108,12 +108,13 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
     t_all = time.perf_counter()
     rib_opt = SweepOptions(element_length=element_length, n_around=n_around, n_through=n_through,
                            axis_spacing=axis_spacing, curvature_weight=curvature_weight)
-    # The floating ribs' cartilaginous tips are short: accept stubbier parts than a rib. Near the
-    # sternum the cartilages bend about as tightly as they are wide: a smoother axis keeps the
-    # section planes there from crossing (no inverted elements).
+    # The floating ribs' cartilaginous tips are short: accept stubbier parts than a rib. The
+    # parametric cartilages bend with radii of 2 section half-sizes or more
+    # (ribwork.surfaces.placement): the ribs' 3 mm axis smoothing follows those bends; a
+    # smoother axis cuts across them (warped, flattened elements).
     cart_opt = SweepOptions(element_length=element_length, n_around=cartilage_n_around, n_through=1,
                             axis_spacing=axis_spacing, curvature_weight=curvature_weight, min_elongation=1.5,
-                            axis_smoothing=6.0)
+                            axis_smoothing=3.0)
     if check_limits is not None:
         check_quality = check_fidelity = bool(check_limits)
     q_lim, f_lim = _thresholds(limits)

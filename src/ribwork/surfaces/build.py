@@ -238,6 +238,10 @@ def build_ribcage(geometry_dir: str | Path, triangle_size: float = 2.0, rib_scal
                 "lateral_swing_deg": placed.lateral_swing, "bulge_declination_deg": placed.bulge_declination,
                 "cartilage_length_mm": cart_len, "target_cartilage_length_mm": placed.cartilage_target,
                 "attachment": placed.attachment,
+                # the cartilage centre line's tightest bend, and its bends in half-sizes of the
+                # section there (ribwork.surfaces.placement.CARTILAGE_BEND_FACTOR)
+                "cartilage_bend_radius_mm": placed.cartilage_bend_radius,
+                "cartilage_bend_ratio": placed.cartilage_bend_ratio,
                 "min_curvature_radius_mm": min_radius,
                 "rib_volume_mm3": signed_volume(*((v, f) if side == "R" else mirror_x(v, f))),
             })

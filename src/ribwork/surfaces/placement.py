@@ -24,8 +24,15 @@ matrices.
   horizontal (this last condition fixes the roll of the rib about its chord). Targets: the
   sternal edge at ``sternal_attachment`` for true ribs 1-7; the lower side of the cartilage
   above for 8-10. Ribs 11-12 float with tabulated angles.
-* **Costal cartilage** is a cubic Hermite curve leaving the rib tangentially and meeting the
-  sternum medially (ribs 1-7) or merging with the cartilage above (8-10).
+* **Costal cartilage** leaves the rib tangentially and meets the sternum medially (ribs 1-7)
+  or merges with the cartilage above (8-10). Its centre line is a turn-straight-turn curve (two
+  circular arcs joined by a straight piece; Dubins 1957) of the tabulated length, as gently
+  bent as that length allows and nowhere tighter than ``CARTILAGE_BEND_FACTOR`` section
+  half-sizes (the rib's end section counting at the costochondral end); the chord the angles
+  above are solved for is refined until the curve has that length. A cartilage too short for
+  such a turn bends tighter, down to ``CARTILAGE_MIN_BEND`` (rib 1). (A cubic Hermite curve
+  bent cartilages 3-5 with a radius near their section's half-size: their rib ends leave
+  almost across the chord.)
 """
 from __future__ import annotations
 
@@ -214,6 +221,8 @@ class PlacedRib:
     cartilage: np.ndarray | None   # (k, 3) cartilage centre line, rib end first
     cartilage_target: float    # mm, tabulated cartilage length
     attachment: str            # "sternum", "cartilage 7", ... or "floating"
+    cartilage_bend_radius: float = np.inf   # mm, smallest radius of curvature of the cartilage centre line
+    cartilage_bend_ratio: float = np.inf    # its bend radii / the section half-size there (least of the two ends)
 
 
 # Several (pump, bucket, swing) triples can reach a target; the one nearest this typical
@@ -222,8 +231,9 @@ _ANGLE_PRIOR = np.array([35.0, 20.0, 40.0])
 _ANGLE_BOUNDS = ([-30.0, -60.0, -10.0], [85.0, 80.0, 100.0])
 
 
-def _solve_angles(residual, x0):
-    """Least-squares (pump, bucket, swing) angles, deg: multi-start from a coarse grid, nearest-to-prior root."""
+def _solve_angles(residual, x0, plausible=None):
+    """Least-squares (pump, bucket, swing) angles, deg: multi-start from a coarse grid, nearest-to-prior root
+    (among the roots ``plausible(x)`` accepts, if any)."""
     if x0 is not None:
         sol = least_squares(residual, x0, bounds=_ANGLE_BOUNDS, xtol=1e-12, ftol=1e-12)
         if np.max(np.abs(sol.fun)) < 1e-4:
@@ -234,6 +244,8 @@ def _solve_angles(residual, x0):
     starts = [grid[i] for i in np.argsort(cost)[:10]] + [tuple(_ANGLE_PRIOR)]
     sols = [least_squares(residual, s0, bounds=_ANGLE_BOUNDS, xtol=1e-12, ftol=1e-12) for s0 in starts]
     good = [s for s in sols if np.max(np.abs(s.fun)) < 1e-4]
+    if plausible is not None:
+        good = [s for s in good if plausible(s.x)] or good
     if good:
         return min(good, key=lambda s: float(np.linalg.norm(s.x - _ANGLE_PRIOR)))
     # No orientation meets all three conditions: keep reaching the target (cartilage length and
@@ -248,9 +260,146 @@ def _solve_angles(residual, x0):
     return min(reach, key=lambda s: (round(abs(float(s.fun[2])), 3), float(np.linalg.norm(s.x - _ANGLE_PRIOR))))
 
 
-def _cartilage_curve(tip, tip_tangent, target, target_tangent, n=400):
+#: A costal cartilage's centre line bends nowhere tighter than this many times its section's
+#: half-size: tighter, its surface folds (and swept section planes cross).
+CARTILAGE_MIN_BEND = 1.0
+#: ... and, where its length allows, not tighter than this many: the swept meshes of such
+#: cartilages meet the quality limits of issue 3 at the default density (2.5 turns rib 3 so far
+#: that it comes within 1.7 mm of rib 2).
+CARTILAGE_BEND_FACTOR = 2.0
+
+
+def _arc(p, t, normal, radius, angle, n=2):
+    """Circular arc ``(n, 3)`` of ``radius`` (mm) from ``p`` along unit heading ``t``, turning by
+    ``angle`` (rad) toward the unit ``normal`` (perpendicular to ``t``); returns the points and the
+    end heading."""
+    phi = np.linspace(0.0, angle, n)[:, None]
+    pts = p + radius * (np.sin(phi) * t + (1.0 - np.cos(phi)) * normal)
+    return pts, np.cos(angle) * t + np.sin(angle) * normal
+
+
+def _turn_normal(t, toward, psi):
+    """Unit vector perpendicular to ``t``: the direction of ``toward`` across ``t``, rotated by
+    ``psi`` (rad) about ``t``."""
+    n0 = toward - (toward @ t) * t
+    if np.linalg.norm(n0) < 1e-9:                       # aligned: any perpendicular
+        n0 = np.cross(t, [0.0, 0.0, 1.0] if abs(t[2]) < 0.9 else [1.0, 0.0, 0.0])
+    n0 = n0 / np.linalg.norm(n0)
+    return np.cos(psi) * n0 + np.sin(psi) * np.cross(t, n0)
+
+
+def _arc_line_arc(tip, t0, target, t1, radius, radius_b):
+    """Turn-straight-turn curve (the shortest path family of bounded curvature, Dubins 1957, in 3D):
+    an arc of ``radius`` leaving ``tip`` along ``t0``, a straight piece, and an arc of ``radius_b``
+    arriving at ``target`` along ``t1``. Returns (turn angle a, normal a, turn angle b, normal b) of the arcs
+    (arc b runs backward from ``target`` along ``-t1``), or ``None`` when there is none."""
+    e = target - tip
+    scale = np.linalg.norm(e)
+    e = e / scale
+
+    def parts(x):
+        na, nb = _turn_normal(t0, e, x[1]), _turn_normal(-t1, -e, x[3])
+        pa, ha = _arc(tip, t0, na, radius, x[0])
+        pb, hb = _arc(target, -t1, nb, radius_b, x[2])
+        return pa[-1], ha, pb[-1], -hb, na, nb
+
+    def residual(x):
+        pa, ha, pb, hb, _, _ = parts(x)
+        c = (pb - pa) / scale
+        # both arcs end with the same heading (no kink, also where the straight piece vanishes),
+        # along the straight piece, which runs forward
+        return np.concatenate([ha - hb, np.cross(ha, c), [min(0.0, float(ha @ c))]])
+
+    x0 = [np.arccos(np.clip(t0 @ e, -1, 1)), 0.0, np.arccos(np.clip(t1 @ e, -1, 1)), 0.0]
+    sol = least_squares(residual, x0, bounds=([0.0, -np.pi, 0.0, -np.pi], [np.pi, np.pi, np.pi, np.pi]),
+                        xtol=1e-12, ftol=1e-12)
+    pa, ha, pb, hb, na, nb = parts(sol.x)
+    if np.max(np.abs(sol.fun)) > 1e-6 or (pb - pa) @ ha < 0:
+        return None
+    return sol.x[0], na, sol.x[2], nb
+
+
+def _cartilage_curve(tip, tip_tangent, target, target_tangent, n=400, min_radius=0.0, length=None,
+                     end_ratio=1.0):
+    """Centre line ``(n, 3)`` from the rib end ``tip`` (leaving along ``tip_tangent``) to ``target``
+    (arriving along ``target_tangent``), evenly spaced in arc length.
+
+    ``min_radius = 0``: a cubic Hermite curve with tangent magnitudes equal to the chord (leaving
+    almost across its chord, as ribs 3-5 do, it bends with a radius near the section's
+    half-size there). Else a turn-straight-turn curve: two circular arcs joined by a straight
+    piece, the first one's radius (>= ``min_radius``, mm) as large as lets the curve be
+    ``length`` mm long (the gentlest bend of that length; ``None``: ``min_radius``), the last
+    one's ``end_ratio`` times it. A curve shorter (longer) than ``length`` means the chord is
+    too short (long) for it. Returns the points and the first arc's radius (mm; NaN for a
+    Hermite curve).
+    """
     d = np.linalg.norm(target - tip)
-    return hermite(tip, d * tip_tangent, target, d * target_tangent, n)
+    if min_radius <= 0:
+        return hermite(tip, d * tip_tangent, target, d * target_tangent, n), np.nan
+
+    def curve_length(rad):
+        parts = _arc_line_arc(tip, tip_tangent, target, target_tangent, rad, end_ratio * rad)
+        if parts is None:
+            return np.inf, None
+        a, na, b, nb = parts
+        pa = _arc(tip, tip_tangent, na, rad, a)[0][-1]
+        pb = _arc(target, -target_tangent, nb, end_ratio * rad, b)[0][-1]
+        return rad * (a + end_ratio * b) + float(np.linalg.norm(pb - pa)), parts
+
+    def bisect(lo, hi, too_big):
+        """Largest radius in [lo, hi] (log bisection) that ``too_big`` accepts as not too big."""
+        found = curve_length(lo)[1]
+        for _ in range(60):
+            if hi / lo < 1.0 + 1e-6:
+                break
+            mid = np.sqrt(lo * hi)
+            total, parts = curve_length(mid)
+            if too_big(total, parts):
+                hi = mid
+            else:
+                lo, found = mid, parts
+        return lo, found
+
+    if length is None:
+        radius, found = min_radius, curve_length(min_radius)[1]
+        if found is None:                 # the ends too close for turns this wide: tighter ones
+            radius, found = bisect(1e-3 * min_radius, min_radius, lambda t, p: p is None)
+    else:
+        # the length grows with the radius (until the ends are too close for the turns): the
+        # gentlest bend of the given length, not tighter than the floor, else the floor
+        floor = min_radius
+        total, found = curve_length(floor)
+        if found is None:
+            radius, found = bisect(1e-3 * floor, floor, lambda t, p: p is None)
+        elif total >= length:
+            radius = floor
+        else:
+            radius, found = bisect(floor, 50.0 * min_radius, lambda t, p: p is None or t >= length)
+    if found is None:
+        return hermite(tip, d * tip_tangent, target, d * target_tangent, n), np.nan
+    a, na, b, nb = found
+    arc_a, _ = _arc(tip, tip_tangent, na, radius, a, n=max(int(4 * np.degrees(a)) + 2, 2))
+    arc_b, _ = _arc(target, -target_tangent, nb, end_ratio * radius, b, n=max(int(4 * np.degrees(b)) + 2, 2))
+    dense = np.concatenate([arc_a, arc_b[::-1]])
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(dense, axis=0), axis=1))])
+    s_new = np.linspace(0.0, s[-1], n)
+    return np.column_stack([np.interp(s_new, s, dense[:, k]) for k in range(3)]), float(radius)
+
+
+def cartilage_half_size(tables: GeometryTables, level: int) -> float:
+    """Half of the larger dimension (mm) of cartilage ``level``'s own section."""
+    r = tables.rib[level]
+    return 0.5 * float(max(r["cartilage_width"], r["cartilage_height"]))
+
+
+def costochondral_half_size(tables: GeometryTables, level: int) -> float:
+    """Half of the larger dimension (mm) of a cartilage's section at the rib end: the rib's end
+    section or its own, whichever is larger (the section blends from one to the other)."""
+    r = tables.rib[level]
+    var = tables.section_variation
+    height = r["section_height_mid"] * float(np.interp(1.0, var["s"], var["height_factor"]))
+    width = r["section_width_mid"] * float(np.interp(1.0, var["s"], var["width_factor"]))
+    return max(0.5 * max(height, width), cartilage_half_size(tables, level))
 
 
 def place_rib(tables: GeometryTables, spine: Spine, sternum: Sternum, path: CentroidalPath, level: int,
@@ -307,26 +456,58 @@ def place_rib(tables: GeometryTables, spine: Spine, sternum: Sternum, path: Cent
     elev = np.radians(r["cartilage_elevation"])
     decl = np.radians(r["bulge_declination"])
     chord_target = 0.9 * L
-    x = None
-    for _ in range(12):
-        def residual(abc, chord_target=chord_target):
-            R = rib_rotation(abc[2], abc[0], abc[1])
-            tip = head + R @ end_local
-            dist = np.linalg.norm(target - tip)
-            rise = np.arcsin(np.clip((target[2] - tip[2]) / dist, -1, 1))
-            return [dist - chord_target, chord_target * (rise - elev), chord_target * (_declination(R, deg=False) - decl)]
 
-        sol = _solve_angles(residual, x)
-        x = sol.x
-        misfit = np.abs(residual(x))[:2]          # reaching the target; the declination may yield
-        pts, R = placed(*x)
-        cart = _cartilage_curve(pts[-1], _unit(pts[-1] - pts[-2]), target, target_tangent)
-        length = polyline_length(cart)
-        if abs(length - L) < 1e-4 * L and np.max(misfit) < 1e-6 * L:
+    # bend radii in section half-sizes: at the rib end that of the rib's end section
+    half = costochondral_half_size(tables, level)
+    end_ratio = cartilage_half_size(tables, level) / half
+
+    def leaves_toward_target(abc):
+        # A rib end pointing away from its target (its cartilage turning back on itself) meets
+        # the three conditions too: keep the rib end heading within 120 deg of the target.
+        R = rib_rotation(abc[2], abc[0], abc[1])
+        chord = target - (head + R @ end_local)
+        heading = R @ (local[-1] - local[-2])
+        return heading @ chord > np.cos(np.radians(120.0)) * np.linalg.norm(heading) * np.linalg.norm(chord)
+
+    def solve(min_radius, chord_target):
+        x = None
+        for _ in range(12):
+            def residual(abc, chord_target=chord_target):
+                R = rib_rotation(abc[2], abc[0], abc[1])
+                tip = head + R @ end_local
+                dist = np.linalg.norm(target - tip)
+                rise = np.arcsin(np.clip((target[2] - tip[2]) / dist, -1, 1))
+                return [dist - chord_target, chord_target * (rise - elev),
+                        chord_target * (_declination(R, deg=False) - decl)]
+
+            sol = _solve_angles(residual, x, plausible=leaves_toward_target)
+            x = sol.x
+            misfit = np.abs(residual(x))[:2]          # reaching the target; the declination may yield
+            pts, R = placed(*x)
+            cart, radius = _cartilage_curve(pts[-1], _unit(pts[-1] - pts[-2]), target, target_tangent,
+                                            min_radius=min_radius, length=L, end_ratio=end_ratio)
+            length = polyline_length(cart)
+            if abs(length - L) < 1e-4 * L and np.max(misfit) < 1e-6 * L:
+                break
+            if np.max(misfit) > 1e-2 * L:      # the target is out of reach: refining the length will not help
+                break
+            chord_target *= L / length
+        return x, misfit, pts, R, cart, length, radius
+
+    # The centre line bends at least CARTILAGE_BEND_FACTOR half-sizes, as gently as its length
+    # allows; a cartilage too short for that turn (rib 1: 35 mm turning some 90 deg) bends
+    # tighter, in steps, down to CARTILAGE_MIN_BEND.
+    factors = np.linspace(CARTILAGE_BEND_FACTOR, CARTILAGE_MIN_BEND, 6)
+    for factor in factors:
+        x, misfit, pts, R, cart, length, radius = solve(factor * half, chord_target)
+        if np.max(misfit) <= 1e-3 * L and abs(length - L) <= 1e-2 * L:
             break
-        if np.max(misfit) > 1e-2 * L:      # the target is out of reach: refining the length will not help
-            break
-        chord_target *= L / length
+    if np.max(misfit) <= 1e-2 * L and abs(length - L) > 1e-2 * L:
+        raise RibworkInputError(
+            f"data/geometry/rib_levels.csv: rib {level}: its {L:g} mm cartilage cannot turn from the rib end "
+            f"to its {attachment} without bending tighter than {CARTILAGE_MIN_BEND:g} x its section's "
+            f"half-size ({CARTILAGE_MIN_BEND * half:.1f} mm): the surface would fold. Lengthen "
+            f"cartilage_length or reduce cartilage_width/cartilage_height")
     if np.max(misfit) > 1e-3 * L or abs(length - L) > 1e-2 * L:
         raise RibworkInputError(
             f"data/geometry/rib_levels.csv: rib {level}: no pump-/bucket-handle angles bring the rib end to its "
@@ -335,7 +516,7 @@ def place_rib(tables: GeometryTables, spine: Spine, sternum: Sternum, path: Cent
             f"{np.max(misfit):.2f} mm, cartilage {length:.1f} mm); adjust cartilage_length, "
             f"cartilage_elevation or bulge_declination")
     return PlacedRib(level, pts, R[:, 2], float(x[0]), float(x[1]), float(x[2]), _declination(R), cart, L,
-                     attachment)
+                     attachment, min(radius, end_ratio * radius), radius / half)
 
 
 def _declination(R: np.ndarray, deg: bool = True) -> float:

@@ -1,0 +1,55 @@
+"""Costal cartilages meet the quality limits of issue 3 (no inverted element, hex scaled Jacobian
+>= 0.4, quad scaled Jacobian >= 0.5, aspect ratio <= 8 and p99 <= 4, warpage <= 15 deg) with the
+options mesh_ribcage sweeps them with, also where they bend about as tightly as they are wide."""
+from __future__ import annotations
+
+import pytest
+
+from ribwork.meshing.quality import QualityThresholds
+from ribwork.meshing.rib import SweepOptions, mesh_swept_surface
+
+from synthetic_surfaces import synthetic_cartilage
+
+#: As mesh_ribcage sweeps the costal cartilages at the default density (meshing.element_length
+#: 2.5, cartilage_n_around 12).
+OPTIONS = SweepOptions(element_length=2.5, n_around=12, n_through=1, min_elongation=1.5, axis_smoothing=3.0)
+
+
+@pytest.fixture(scope="module")
+def surfaces(tmp_path_factory, repo):
+    from ribwork.surfaces import build_ribcage_surfaces
+
+    out = tmp_path_factory.mktemp("surfaces")
+    build_ribcage_surfaces(geometry_dir=repo / "data" / "geometry", out_dir=out, triangle_size=4.0)
+    return out
+
+
+@pytest.mark.parametrize("bend", [1.1, 2.0, 4.0])
+def test_a_bent_cartilage_tube_meets_the_quality_limits(tmp_path, bend):
+    # a 12 x 8 mm tube turning 70 deg with a radius of `bend` half-sizes (6 mm) in the bend plane:
+    # the section planes cross 0.1 half-size outside the tube's inner side at 1.1
+    path = tmp_path / "cartilage_L04.stl"
+    synthetic_cartilage(bend_radius=bend * 6.0).export(path)
+    # raises naming the part if a quality limit is missed
+    part, q, f = mesh_swept_surface(path, "cartilage_L04", OPTIONS, quality_limits=QualityThresholds(),
+                                    fidelity_limits=None)
+    assert q["hex_n_inverted"] == 0
+    assert abs(f["volume_ratio"] - 1.0) < 0.015      # 12 nodes around an 8 x 12 mm ellipse
+
+
+@pytest.mark.parametrize("level", [2, 3, 4, 5, 7, 9])
+def test_parametric_cartilages_meet_the_quality_limits(surfaces, level):
+    # cartilages 3-5 failed with the Hermite centre lines (hex scaled Jacobian 0.20-0.22, warpage
+    # 19-32 deg at the rib end, where they bent with a radius of about the section's half-size)
+    name = f"cartilage_L{level:02d}"
+    part, q, f = mesh_swept_surface(surfaces / f"{name}.stl", name, OPTIONS, quality_limits=QualityThresholds(),
+                                    fidelity_limits=None)
+    assert q["hex_n_inverted"] == 0
+    assert abs(f["volume_ratio"] - 1.0) <= 0.01
+
+
+@pytest.mark.xfail(strict=True, reason="rib 1's 35 mm cartilage turns some 90 deg from an 18 mm tall rib end "
+                                       "(bend 1.6 section half-sizes): hex scaled Jacobian about 0.3")
+def test_first_cartilage_meets_the_quality_limits(surfaces):
+    mesh_swept_surface(surfaces / "cartilage_L01.stl", "cartilage_L01", OPTIONS, quality_limits=QualityThresholds(),
+                       fidelity_limits=None)
