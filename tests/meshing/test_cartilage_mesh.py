@@ -3,6 +3,8 @@
 options mesh_ribcage sweeps them with, also where they bend about as tightly as they are wide."""
 from __future__ import annotations
 
+from dataclasses import replace
+
 import pytest
 
 from ribwork.meshing.quality import QualityThresholds
@@ -37,12 +39,14 @@ def test_a_bent_cartilage_tube_meets_the_quality_limits(tmp_path, bend):
     assert abs(f["volume_ratio"] - 1.0) < 0.015      # 12 nodes around an 8 x 12 mm ellipse
 
 
+@pytest.mark.parametrize("element_length", [2.5, 3.0])     # meshing.cartilage_element_length
 @pytest.mark.parametrize("level", [2, 3, 4, 5, 7, 9])
-def test_parametric_cartilages_meet_the_quality_limits(surfaces, level):
+def test_parametric_cartilages_meet_the_quality_limits(surfaces, level, element_length):
     # cartilages 3-5 failed with the Hermite centre lines (hex scaled Jacobian 0.20-0.22, warpage
     # 19-32 deg at the rib end, where they bent with a radius of about the section's half-size)
     name = f"cartilage_L{level:02d}"
-    part, q, f = mesh_swept_surface(surfaces / f"{name}.stl", name, OPTIONS, quality_limits=QualityThresholds(),
+    options = replace(OPTIONS, element_length=element_length)
+    part, q, f = mesh_swept_surface(surfaces / f"{name}.stl", name, options, quality_limits=QualityThresholds(),
                                     fidelity_limits=None)
     assert q["hex_n_inverted"] == 0
     assert abs(f["volume_ratio"] - 1.0) <= 0.01

@@ -42,6 +42,7 @@ rule mesh_ribcage:
         sternum_n_around=MESHING["sternum_n_around"],
         sternum_element_length=MESHING["sternum_element_length"],
         sternum_ring_fraction=MESHING["sternum_ring_fraction"],
+        cartilage_element_length=MESHING["cartilage_element_length"],
         symmetry_tolerance=MESHING["symmetry_tolerance"],
         axis_spacing=MESHING["axis_spacing"],
         curvature_weight=MESHING["curvature_weight"],

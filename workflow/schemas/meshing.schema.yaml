@@ -172,3 +172,11 @@ properties:
       Thickness of the sternum's O-grid ring of elements as a fraction of the section half-size
       (the ribs use 0.45; on the thin sternal plate 0.35 keeps the 99th percentile of the hex
       aspect ratio below 4).
+  cartilage_element_length:
+    type: [number, "null"]
+    exclusiveMinimum: 0
+    default: null
+    description: >
+      Target spacing (mm) of the costal cartilages' cross-sections along their axes; null: the
+      ribs' element_length. At 3.0 mm (with element_length 2.5) cartilages 2-12 still meet the
+      quality limits, with some 2,500 fewer hexahedra.

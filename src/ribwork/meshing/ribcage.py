@@ -75,7 +75,8 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
                  intercostal_element_size: float = 3.0, intercostal_max_gap: float = 40.0,
                  vertebra_voxel_size: float = 4.0, discs: bool = False,
                  sternum: bool = True, sternum_attachment_distance: float = 5.0,
-                 threads: int = 1, sternum_ring_fraction: float = 0.35) -> pd.DataFrame:
+                 threads: int = 1, sternum_ring_fraction: float = 0.35,
+                 cartilage_element_length: float | None = None) -> pd.DataFrame:
     """Mesh every rib, costal cartilage and the sternum found in ``surface_dir`` (STL, mm) and
     write the mesh outputs to ``out_dir``. Returns the quality table (one row per part).
 
@@ -99,6 +100,8 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
     cortical shells there. ``sternum_ring_fraction``: O-grid ring thickness / section half-size of
     the sternum (0.35: the ring's elements across the plate's 5-14 mm thickness stay compact
     enough for the aspect-ratio limits; at the ribs' 0.45 the 99th percentile is 4.4 > 4).
+    ``cartilage_element_length`` (mm): station spacing of the costal cartilages (``None``: the
+    ribs' ``element_length``).
     """
     import numba
 
@@ -112,7 +115,9 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
     # parametric cartilages bend with radii of 2 section half-sizes or more
     # (ribwork.surfaces.placement): the ribs' 3 mm axis smoothing follows those bends; a
     # smoother axis cuts across them (warped, flattened elements).
-    cart_opt = SweepOptions(element_length=element_length, n_around=cartilage_n_around, n_through=1,
+    if cartilage_element_length is None:
+        cartilage_element_length = element_length
+    cart_opt = SweepOptions(element_length=cartilage_element_length, n_around=cartilage_n_around, n_through=1,
                             axis_spacing=axis_spacing, curvature_weight=curvature_weight, min_elongation=1.5,
                             axis_smoothing=3.0)
     if check_limits is not None:
