@@ -25,6 +25,7 @@ meshing:                   # multi-block hex mesh (issue 3), mm
   n_around: 16
   n_through: 1
   cartilage_n_around: 12
+  cartilage_element_length: 3.0   # cartilages 2-12 keep every quality limit; ~2,400 fewer hexahedra
   potting_length: 20.0
   intercostal_element_size: 3.0   # the paper's 3-mm quad-dominant layer
   intercostal_max_gap: 40.0
@@ -36,8 +37,10 @@ meshing:                   # multi-block hex mesh (issue 3), mm
   # The input surfaces' own facets (2 mm triangles) keep the mesh surface's 95th-percentile
   # distance near 0.09 mm at this density (results/mesh/quality.csv): measured, not enforced.
   check_fidelity: false
-  # The parametric cartilages bend tighter than their section near the sternum: measured only.
-  checked_parts: [rib]
+  # Quality limits enforced on these part families; the costal cartilages are measured only:
+  # rib 1's 35 mm cartilage turns ~95 deg from an 18 x 5 mm rib end to an 8 x 12 mm section and
+  # misses them (results/mesh/quality.csv); cartilages 2-12 meet them.
+  checked_parts: [rib, sternum, intercostal, disc]
 
 thickness:
   atlas: null              # null: the stand-in atlas calibrated to Table 1; else a measured atlas CSV
