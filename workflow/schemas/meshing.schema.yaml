@@ -180,3 +180,20 @@ properties:
     description: >
       Distance (mm) inside each vertebral body's end plate at which its outline is cut from the
       vertebra surface for the disc rim (clear of the rounded end-plate edge).
+  sternum_ring_fraction:
+    type: number
+    exclusiveMinimum: 0
+    exclusiveMaximum: 1
+    default: 0.35
+    description: >
+      Thickness of the sternum's O-grid ring of elements as a fraction of the section half-size
+      (the ribs use 0.45; on the thin sternal plate 0.35 keeps the 99th percentile of the hex
+      aspect ratio below 4).
+  cartilage_element_length:
+    type: [number, "null"]
+    exclusiveMinimum: 0
+    default: null
+    description: >
+      Target spacing (mm) of the costal cartilages' cross-sections along their axes; null: the
+      ribs' element_length. At 3.0 mm (with element_length 2.5) cartilages 2-12 still meet the
+      quality limits, with some 2,500 fewer hexahedra.

@@ -78,7 +78,8 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
                  vertebra_voxel_size: float = 4.0, discs: bool = True,
                  sternum: bool = True, sternum_attachment_distance: float = 5.0,
                  disc_element_size: float = 3.0, disc_rim_inset: float = 1.0,
-                 threads: int = 1) -> pd.DataFrame:
+                 threads: int = 1, sternum_ring_fraction: float = 0.35,
+                 cartilage_element_length: float | None = None) -> pd.DataFrame:
     """Mesh every rib, costal cartilage and the sternum found in ``surface_dir`` (STL, mm) and
     write the mesh outputs to ``out_dir``. Returns the quality table (one row per part).
 
@@ -104,7 +105,11 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
     ``sternum.stl`` (hex core, cortical shells; section planes normal to its long principal axis); the sternum's surface
     nodes within ``sternum_attachment_distance`` (mm) of a costal cartilage's sternal end form the
     node set ``sternum_costal_attachment``, and each such cartilage end is tied to the sternum's
-    cortical shells there.
+    cortical shells there. ``sternum_ring_fraction``: O-grid ring thickness / section half-size of
+    the sternum (0.35: the ring's elements across the plate's 5-14 mm thickness stay compact
+    enough for the aspect-ratio limits; at the ribs' 0.45 the 99th percentile is 4.4 > 4).
+    ``cartilage_element_length`` (mm): station spacing of the costal cartilages (``None``: the
+    ribs' ``element_length``).
     """
     import numba
 
@@ -114,12 +119,15 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
     t_all = time.perf_counter()
     rib_opt = SweepOptions(element_length=element_length, n_around=n_around, n_through=n_through,
                            axis_spacing=axis_spacing, curvature_weight=curvature_weight)
-    # The floating ribs' cartilaginous tips are short: accept stubbier parts than a rib. Near the
-    # sternum the cartilages bend about as tightly as they are wide: a smoother axis keeps the
-    # section planes there from crossing (no inverted elements).
-    cart_opt = SweepOptions(element_length=element_length, n_around=cartilage_n_around, n_through=1,
+    # The floating ribs' cartilaginous tips are short: accept stubbier parts than a rib. The
+    # parametric cartilages bend with radii of 2 section half-sizes or more
+    # (ribwork.surfaces.placement): the ribs' 3 mm axis smoothing follows those bends; a
+    # smoother axis cuts across them (warped, flattened elements).
+    if cartilage_element_length is None:
+        cartilage_element_length = element_length
+    cart_opt = SweepOptions(element_length=cartilage_element_length, n_around=cartilage_n_around, n_through=1,
                             axis_spacing=axis_spacing, curvature_weight=curvature_weight, min_elongation=1.5,
-                            axis_smoothing=6.0)
+                            axis_smoothing=3.0)
     if check_limits is not None:
         check_quality = check_fidelity = bool(check_limits)
     q_lim, f_lim = _thresholds(limits)
@@ -217,7 +225,7 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
     if sternum and sternum_path.is_file():
         st_opt = SweepOptions(element_length=sternum_element_length, n_around=sternum_n_around, n_through=1,
                               axis_spacing=axis_spacing, curvature_weight=curvature_weight, axis="principal",
-                              axis_smoothing=6.0, min_elongation=2.0)
+                              axis_smoothing=6.0, min_elongation=2.0, ring_fraction=sternum_ring_fraction)
         part, q, f = mesh_swept_surface(sternum_path, "sternum", st_opt, start_towards=np.array([0.0, 0.0, 1e4]),
                                         **(enforced if "sternum" in checked_parts else measured))
         parts.append(("sternum", "sternum", part, {"side": None, "level": None}))
