@@ -45,13 +45,16 @@ def main() -> None:
     ap.add_argument("--parts", default=",".join(f"rib_L{k:02d}" for k in range(1, 13)))
     ap.add_argument("--curvature-weights", default="0.6,1.0")
     ap.add_argument("--n-around", type=int, default=16)
+    ap.add_argument("--max-sag-along", type=float, default=None,
+                    help="mm; closer stations where the axis bends (default: off, as meshing.max_sag_along)")
     args = ap.parse_args()
     rows = []
     for d in args.surface_dirs.split(","):
         for name in args.parts.split(","):
             for cw in (float(c) for c in args.curvature_weights.split(",")):
                 r = {"surface_dir": d, "part": name, "curvature_weight": cw,
-                     **row(f"{d}/{name}.stl", name, SweepOptions(n_around=args.n_around, curvature_weight=cw))}
+                     **row(f"{d}/{name}.stl", name, SweepOptions(n_around=args.n_around, curvature_weight=cw,
+                                                                max_sag_along=args.max_sag_along))}
                 rows.append(r)
                 print(" ".join(f"{k}={v:.3f}" if isinstance(v, float) else f"{k}={v}" for k, v in r.items()), flush=True)
     with open(args.out, "w", newline="") as fh:

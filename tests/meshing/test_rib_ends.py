@@ -56,7 +56,7 @@ def test_hooked_head_follows_the_surface_as_well_as_the_middle(tmp_path, facet):
     path = tmp_path / "rib_L05.stl"
     surface.export(path)
     # Station 0 at the hooked end (the path starts at the origin).
-    part, q, f = mesh_swept_surface(path, "rib_L05", SweepOptions(n_around=16, curvature_weight=1.0),
+    part, q, f = mesh_swept_surface(path, "rib_L05", SweepOptions(n_around=16, curvature_weight=1.0, max_sag_along=0.01),
                                     start_towards=np.zeros(3), quality_limits=QualityThresholds(),
                                     fidelity_limits=None)
     # The section's p95 depends on the contour node placement (the same all along the part); here

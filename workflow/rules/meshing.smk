@@ -45,6 +45,7 @@ rule mesh_ribcage:
         sternum_element_length=MESHING["sternum_element_length"],
         sternum_ring_fraction=MESHING["sternum_ring_fraction"],
         cartilage_element_length=MESHING["cartilage_element_length"],
+        max_sag_along=MESHING["max_sag_along"],
         symmetry_tolerance=MESHING["symmetry_tolerance"],
         axis_spacing=MESHING["axis_spacing"],
         curvature_weight=MESHING["curvature_weight"],

@@ -197,3 +197,12 @@ properties:
       Target spacing (mm) of the costal cartilages' cross-sections along their axes; null: the
       ribs' element_length. At 3.0 mm (with element_length 2.5) cartilages 2-12 still meet the
       quality limits, with some 2,500 fewer hexahedra.
+  max_sag_along:
+    type: [number, "null"]
+    exclusiveMinimum: 0
+    default: null
+    description: >
+      Ribs only: where the centroidal axis bends (the rib head), stations are placed closer so
+      that the surface sags at most this much (mm) below a chord between two stations; null: off.
+      0.01 mm brings the fidelity at the rib heads to that of the middle for some 15-25 % more
+      hexahedra (benchmarks/rib_end_fidelity.py).

@@ -29,6 +29,9 @@ class SweepOptions:
     straddle: bool = True  #: contour nodes offset so the polygon straddles the curved contour
     max_station_aspect: float = 3.5  #: cap on station spacing / shortest in-section edge
     smoothing_iterations: int = 2  #: Taubin passes on the contour nodes (rough surfaces)
+    #: closer stations where the axis bends so the surface sags at most this much (mm) below a
+    #: chord along the part (None: off); see :func:`~ribwork.meshing.sweep.sweep_part`
+    max_sag_along: float | None = None
     min_elongation: float = 4.0  #: axis length / section size below which a part is not rib-like
     axis_smoothing: float = 3.0  #: bandwidth (mm) of the centroidal axis' smoothing
     #: "centroidal": iterative centroidal axis (curved parts: ribs, cartilages); "principal":
@@ -79,7 +82,8 @@ def mesh_swept_surface(path: str | Path, name: str, options: SweepOptions = Swee
                       ring_fraction=options.ring_fraction, inner_bulge=options.inner_bulge,
                       curvature_weight=options.curvature_weight, straddle=options.straddle,
                       max_station_aspect=options.max_station_aspect,
-                      smoothing_iterations=options.smoothing_iterations)
+                      smoothing_iterations=options.smoothing_iterations,
+                      max_sag_along=options.max_sag_along)
     part.info["source"] = str(path)
     clock["sweep"] = time.perf_counter() - t0
     t0 = time.perf_counter()

@@ -79,7 +79,8 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
                  sternum: bool = True, sternum_attachment_distance: float = 5.0,
                  disc_element_size: float = 3.0, disc_rim_inset: float = 1.0,
                  threads: int = 1, sternum_ring_fraction: float = 0.35,
-                 cartilage_element_length: float | None = None) -> pd.DataFrame:
+                 cartilage_element_length: float | None = None,
+                 max_sag_along: float | None = None) -> pd.DataFrame:
     """Mesh every rib, costal cartilage and the sternum found in ``surface_dir`` (STL, mm) and
     write the mesh outputs to ``out_dir``. Returns the quality table (one row per part).
 
@@ -109,7 +110,9 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
     the sternum (0.35: the ring's elements across the plate's 5-14 mm thickness stay compact
     enough for the aspect-ratio limits; at the ribs' 0.45 the 99th percentile is 4.4 > 4).
     ``cartilage_element_length`` (mm): station spacing of the costal cartilages (``None``: the
-    ribs' ``element_length``).
+    ribs' ``element_length``). ``max_sag_along`` (mm or ``None``): ribs only, stations closer
+    where the axis bends (a rib's head) so that the surface sags at most this much below a chord
+    along the rib (:func:`~ribwork.meshing.sweep.sweep_part`).
     """
     import numba
 
@@ -118,7 +121,8 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
     timings: dict[str, float] = {}
     t_all = time.perf_counter()
     rib_opt = SweepOptions(element_length=element_length, n_around=n_around, n_through=n_through,
-                           axis_spacing=axis_spacing, curvature_weight=curvature_weight)
+                           axis_spacing=axis_spacing, curvature_weight=curvature_weight,
+                           max_sag_along=max_sag_along)
     # The floating ribs' cartilaginous tips are short: accept stubbier parts than a rib. The
     # parametric cartilages bend with radii of 2 section half-sizes or more
     # (ribwork.surfaces.placement): the ribs' 3 mm axis smoothing follows those bends; a

@@ -341,7 +341,7 @@ def _section_angles(sections, u, v):
 def sweep_part(surf: SurfaceArrays, axis: CentroidalAxis, name: str, element_length: float,
                n_around: int, n_through: int, ring_fraction: float = 0.45, inner_bulge: float = 0.6,
                curvature_weight: float = 0.6, straddle: bool = True, max_station_aspect: float = 3.5,
-               smoothing_iterations: int = 2, max_sag_along: float = 0.01,
+               smoothing_iterations: int = 2, max_sag_along: float | None = None,
                up: np.ndarray | None = None) -> PartMesh:
     """Hex/quad mesh of an elongated closed surface swept along ``axis`` (station 0 at axis start).
 
@@ -349,7 +349,9 @@ def sweep_part(surf: SurfaceArrays, axis: CentroidalAxis, name: str, element_len
     small that this spacing would make hexes longer than ``max_station_aspect`` times its
     shortest in-section edge, the stations are placed closer there (a second pass); so they are
     where the axis bends (a rib's head) so tightly that the chord between two stations on the
-    convex side of the surface would sag more than ``max_sag_along`` (mm) below it. ``up`` (3,) orients
+    convex side of the surface would sag more than ``max_sag_along`` (mm) below it (``None``: no
+    such refinement; 0.01 mm brings a rib head's fidelity to that of its middle for some 15-25 %
+    more hexahedra). ``up`` (3,) orients
     the sections' major axis (default +z, superior). Raises :class:`RibworkInputError` if a
     station has no section.
     """
@@ -368,22 +370,23 @@ def sweep_part(surf: SurfaceArrays, axis: CentroidalAxis, name: str, element_len
     e_long[-1] = e_long[-2]
     s1 = np.asarray(part.info["station_s_mm"])
     step = np.minimum(np.gradient(s1), max_station_aspect * e)
-    # Sag of the surface below a chord along the part: the sections turn by kappa * ds per station
-    # (kappa: the axis' curvature); at r from the axis on the convex side the surface has a radius
-    # of 1/kappa + r and the chord there is ds (1 + kappa r) long, so it sags by
-    # ds^2 kappa (1 + kappa r) / 8 (sagitta of a circular arc).
-    t = np.asarray(part.info["station_tangents"])
-    kappa = np.arccos(np.clip(np.einsum("ij,ij->i", t[:-1], t[1:]), -1.0, 1.0)) / np.maximum(np.diff(s1), 1e-9)
-    contour = part.points.reshape(n_st, part.n_section_nodes, 3)[:, part.point_around[:part.n_section_nodes] >= 0]
-    r = np.linalg.norm(contour - contour.mean(axis=1, keepdims=True), axis=2).max(axis=1)
-    r = np.maximum(r[:-1], r[1:])
-    sag_step = np.sqrt(8.0 * max_sag_along / np.maximum(kappa * (1.0 + kappa * r), 1e-12))
-    # Not so short that a hex becomes a flat plate (aspect ratio limit, issue 3: p99 <= 4); on the
-    # concave side of the bend the stations are closer by 1 - kappa r.
-    min_step = np.maximum(e_long[:-1], e_long[1:]) / (max_station_aspect * np.clip(1.0 - kappa * r, 0.2, 1.0))
-    sag_step = np.maximum(sag_step, min_step)
-    sag_step = np.minimum(np.r_[sag_step, np.inf], np.r_[np.inf, sag_step])
-    step = np.minimum(step, sag_step)
+    if max_sag_along is not None:
+        # Sag of the surface below a chord along the part: the sections turn by kappa * ds per station
+        # (kappa: the axis' curvature); at r from the axis on the convex side the surface has a radius
+        # of 1/kappa + r and the chord there is ds (1 + kappa r) long, so it sags by
+        # ds^2 kappa (1 + kappa r) / 8 (sagitta of a circular arc).
+        t = np.asarray(part.info["station_tangents"])
+        kappa = np.arccos(np.clip(np.einsum("ij,ij->i", t[:-1], t[1:]), -1.0, 1.0)) / np.maximum(np.diff(s1), 1e-9)
+        contour = part.points.reshape(n_st, part.n_section_nodes, 3)[:, part.point_around[:part.n_section_nodes] >= 0]
+        r = np.linalg.norm(contour - contour.mean(axis=1, keepdims=True), axis=2).max(axis=1)
+        r = np.maximum(r[:-1], r[1:])
+        sag_step = np.sqrt(8.0 * max_sag_along / np.maximum(kappa * (1.0 + kappa * r), 1e-12))
+        # Not so short that a hex becomes a flat plate (aspect ratio limit, issue 3: p99 <= 4); on the
+        # concave side of the bend the stations are closer by 1 - kappa r.
+        min_step = np.maximum(e_long[:-1], e_long[1:]) / (max_station_aspect * np.clip(1.0 - kappa * r, 0.2, 1.0))
+        sag_step = np.maximum(sag_step, min_step)
+        sag_step = np.minimum(np.r_[sag_step, np.inf], np.r_[np.inf, sag_step])
+        step = np.minimum(step, sag_step)
     if (step < 0.999 * np.gradient(s1)).any():
         # Equidistribute stations for the local step (graded ends and small sections kept).
         fine = np.linspace(s1[0], s1[-1], 20 * n_st)
