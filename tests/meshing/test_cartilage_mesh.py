@@ -52,8 +52,28 @@ def test_parametric_cartilages_meet_the_quality_limits(surfaces, level, element_
     assert abs(f["volume_ratio"] - 1.0) <= 0.01
 
 
-@pytest.mark.xfail(strict=True, reason="rib 1's 35 mm cartilage turns some 90 deg from an 18 mm tall rib end "
-                                       "(bend 1.6 section half-sizes): hex scaled Jacobian about 0.3")
-def test_first_cartilage_meets_the_quality_limits(surfaces):
-    mesh_swept_surface(surfaces / "cartilage_L01.stl", "cartilage_L01", OPTIONS, quality_limits=QualityThresholds(),
-                       fidelity_limits=None)
+@pytest.fixture(scope="module")
+def first_cartilage_default(tmp_path_factory, repo):
+    """cartilage_L01.stl at the default surfaces.triangle_size (2 mm)."""
+    from ribwork.surfaces.build import build_ribcage, write_stl
+
+    part = build_ribcage(repo / "data" / "geometry", triangle_size=2.0).parts["cartilage_L01.stl"]
+    path = tmp_path_factory.mktemp("cartilage_1") / "cartilage_L01.stl"
+    write_stl(path, part.vertices, part.faces)
+    return path
+
+
+@pytest.mark.parametrize("triangle_size, element_length", [(2.0, 2.5), (2.0, 3.0), (4.0, 2.5)])
+def test_first_cartilage_meets_the_quality_limits(surfaces, first_cartilage_default, triangle_size,
+                                                   element_length):
+    # Arriving horizontally at the manubrium and blending from the 18.4 x 4.8 mm rib end to its
+    # 12 x 8 mm section over 12 mm, rib 1's 35 mm cartilage made an S-bend of some 170 deg (1.6
+    # half-sizes): hex scaled Jacobian 0.31, warpage 18 deg at the rib end. It now descends onto
+    # the manubrium and blends over its whole length (rib_levels.csv, rib 1). (On the quick
+    # 4 mm triangles at 3 mm elements its flat rib end gives aspect ratio p99 4.25 > 4.)
+    path = first_cartilage_default if triangle_size == 2.0 else surfaces / "cartilage_L01.stl"
+    options = replace(OPTIONS, element_length=element_length)
+    part, q, f = mesh_swept_surface(path, "cartilage_L01", options, quality_limits=QualityThresholds(),
+                                    fidelity_limits=None)
+    assert q["hex_n_inverted"] == 0
+    assert abs(f["volume_ratio"] - 1.0) <= 0.01

@@ -225,8 +225,9 @@ def test_cartilages_bend_no_tighter_than_their_section_allows(surface_dir):
     dims = pd.read_csv(surface_dir / "dimensions.csv")
     joined = dims[dims.level <= 10]
     assert (joined.cartilage_bend_ratio >= CARTILAGE_MIN_BEND - 1e-9).all()
-    # only rib 1's 35 mm cartilage is too short to turn from its rib end to the sternum that gently
-    gentle = joined[joined.level >= 2]
+    # rib 1's 35 mm cartilage, arriving horizontally, was too short to turn that gently (1.6);
+    # descending onto the manubrium (rib_levels.csv cartilage_arrival_elevation) it is not
+    gentle = joined
     assert (gentle.cartilage_bend_ratio >= CARTILAGE_BEND_FACTOR - 1e-6).all(), \
         gentle[["level", "side", "cartilage_bend_ratio"]]
     assert (joined.cartilage_bend_radius_mm >= CARTILAGE_MIN_BEND * 5.5 - 1e-6).all()

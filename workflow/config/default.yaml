@@ -25,7 +25,7 @@ meshing:                   # multi-block hex mesh (issue 3), mm
   n_around: 16
   n_through: 1
   cartilage_n_around: 12
-  cartilage_element_length: 3.0   # cartilages 2-12 keep every quality limit; ~2,400 fewer hexahedra
+  cartilage_element_length: 3.0   # cartilages 1-12 keep every quality limit; ~2,400 fewer hexahedra
   potting_length: 20.0
   intercostal_element_size: 3.0   # the paper's 3-mm quad-dominant layer
   intercostal_max_gap: 40.0
@@ -37,9 +37,9 @@ meshing:                   # multi-block hex mesh (issue 3), mm
   # The input surfaces' own facets (2 mm triangles) keep the mesh surface's 95th-percentile
   # distance near 0.09 mm at this density (results/mesh/quality.csv): measured, not enforced.
   check_fidelity: false
-  # Quality limits enforced on these part families; the costal cartilages are measured only:
-  # rib 1's 35 mm cartilage turns ~95 deg from an 18 x 5 mm rib end to an 8 x 12 mm section and
-  # misses them (results/mesh/quality.csv); cartilages 2-12 meet them.
+  # Quality limits enforced on these part families; the costal cartilages are measured only
+  # (all 12 meet them since rib 1's cartilage descends onto the manubrium and blends from its flat
+  # rib end over its whole length, data/geometry/rib_levels.csv; results/mesh/quality.csv).
   checked_parts: [rib, sternum, intercostal, disc]
 
 thickness:

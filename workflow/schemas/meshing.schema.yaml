@@ -195,7 +195,7 @@ properties:
     default: null
     description: >
       Target spacing (mm) of the costal cartilages' cross-sections along their axes; null: the
-      ribs' element_length. At 3.0 mm (with element_length 2.5) cartilages 2-12 still meet the
+      ribs' element_length. At 3.0 mm (with element_length 2.5) cartilages 1-12 still meet the
       quality limits, with some 2,500 fewer hexahedra.
   max_sag_along:
     type: [number, "null"]

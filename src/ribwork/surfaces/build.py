@@ -26,6 +26,9 @@ from ribwork.surfaces.triangulate import (around, ellipse_perimeter, loft, mirro
 SIDES = ("L", "R")
 #: normalised arc-length stations reported as posterior / lateral / anterior sections (literature.md 9.3)
 REPORT_STATIONS = {"posterior": 0.15, "lateral": 0.5, "anterior": 0.9}
+#: Default fraction of a cartilage's length (from the rib end) over which its section blends from
+#: the rib's end section to its own (rib_levels.csv ``cartilage_blend_fraction`` overrides it per rib).
+CARTILAGE_BLEND_FRACTION = 0.33
 
 
 def rib_name(side: str, level: int) -> str:
@@ -122,8 +125,9 @@ def _cartilage_part(tables: GeometryTables, rib: PlacedRib, end_frame, triangle_
     n0, _, w0, h0 = end_frame
     n, b = xs.frames_parallel_transport(centres, n0)
     t = s_new / s_new[-1]
-    # from the rib's end section to the cartilage's own section over the first third
-    blend = np.clip(t / 0.33, 0.0, 1.0)
+    # from the rib's end section to the cartilage's own section over the first third (or the
+    # tabulated cartilage_blend_fraction of its length: rib 1's whole short, flat cartilage)
+    blend = np.clip(t / r.get("cartilage_blend_fraction", CARTILAGE_BLEND_FRACTION), 0.0, 1.0)
     width = w0 + (r["cartilage_width"] - w0) * blend
     height = h0 + (r["cartilage_height"] - h0) * blend
     k = around(float(ellipse_perimeter(r["cartilage_width"], r["cartilage_height"])), triangle_size, minimum=10)

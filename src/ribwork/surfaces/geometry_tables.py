@@ -41,6 +41,9 @@ _RIB_QUANTITIES = {
     "attachment_fraction": ("1", FALSE_RIBS),
     "pump_handle": ("deg", FLOATING_RIBS),
     "bucket_handle": ("deg", FLOATING_RIBS),
+    # optional (no level needs them; defaults in ribwork.surfaces.build / placement)
+    "cartilage_blend_fraction": ("1", ()),
+    "cartilage_arrival_elevation": ("deg", ()),
 }
 _SPINE_LEVEL_QUANTITIES = {"body_height": "mm", "body_width": "mm", "body_depth": "mm"}
 _SPINE_GLOBAL_QUANTITIES = {

@@ -24,13 +24,15 @@ matrices.
   horizontal (this last condition fixes the roll of the rib about its chord). Targets: the
   sternal edge at ``sternal_attachment`` for true ribs 1-7; the lower side of the cartilage
   above for 8-10. Ribs 11-12 float with tabulated angles.
-* **Costal cartilage** leaves the rib tangentially and meets the sternum medially (ribs 1-7)
-  or merges with the cartilage above (8-10). Its centre line is a turn-straight-turn curve (two
-  circular arcs joined by a straight piece; Dubins 1957) of the tabulated length, as gently
+* **Costal cartilage** leaves the rib tangentially and meets the sternum medially (ribs 1-7;
+  horizontally, or rising at the tabulated ``cartilage_arrival_elevation``: rib 1 descends onto
+  the manubrium) or merges with the cartilage above (8-10). Its centre line is a
+  turn-straight-turn curve (two circular arcs joined by a straight piece; Dubins 1957) of the
+  tabulated length, as gently
   bent as that length allows and nowhere tighter than ``CARTILAGE_BEND_FACTOR`` section
   half-sizes (the rib's end section counting at the costochondral end); the chord the angles
   above are solved for is refined until the curve has that length. A cartilage too short for
-  such a turn bends tighter, down to ``CARTILAGE_MIN_BEND`` (rib 1). (A cubic Hermite curve
+  such a turn bends tighter, down to ``CARTILAGE_MIN_BEND``. (A cubic Hermite curve
   bent cartilages 3-5 with a radius near their section's half-size: their rib ends leave
   almost across the chord.)
 """
@@ -260,6 +262,10 @@ def _solve_angles(residual, x0, plausible=None):
     return min(reach, key=lambda s: (round(abs(float(s.fun[2])), 3), float(np.linalg.norm(s.x - _ANGLE_PRIOR))))
 
 
+#: Default angle (deg) above the horizontal at which a true rib's cartilage meets the sternal edge,
+#: heading medially (rib_levels.csv ``cartilage_arrival_elevation`` overrides it per rib).
+CARTILAGE_ARRIVAL_ELEVATION = 0.0
+
 #: A costal cartilage's centre line bends nowhere tighter than this many times its section's
 #: half-size: tighter, its surface folds (and swept section planes cross).
 CARTILAGE_MIN_BEND = 1.0
@@ -429,7 +435,10 @@ def place_rib(tables: GeometryTables, spine: Spine, sternum: Sternum, path: Cent
             raise RibworkInputError(f"data/geometry/rib_levels.csv: rib {level}: sternal_attachment {d} mm lies "
                                     f"outside the sternum (0-{sternum.length:g} mm from the jugular notch)")
         target = sternum.point(d) + 0.5 * float(sternum.width(d)) * np.array([1.0, 0.0, 0.0])
-        target_tangent = np.array([-1.0, 0.0, 0.0])
+        # heading medially, square to the sternal edge in plan view, rising at
+        # cartilage_arrival_elevation (default 0: horizontal; rib 1 descends onto the manubrium)
+        arrive = np.radians(r.get("cartilage_arrival_elevation", CARTILAGE_ARRIVAL_ELEVATION))
+        target_tangent = np.array([-np.cos(arrive), 0.0, np.sin(arrive)])
         attachment = "sternum"
     else:
         if cartilage_above is None:
@@ -495,8 +504,8 @@ def place_rib(tables: GeometryTables, spine: Spine, sternum: Sternum, path: Cent
         return x, misfit, pts, R, cart, length, radius
 
     # The centre line bends at least CARTILAGE_BEND_FACTOR half-sizes, as gently as its length
-    # allows; a cartilage too short for that turn (rib 1: 35 mm turning some 90 deg) bends
-    # tighter, in steps, down to CARTILAGE_MIN_BEND.
+    # allows; a cartilage too short for that turn bends tighter, in steps, down to
+    # CARTILAGE_MIN_BEND (rib 1 did, 1.6, when it arrived horizontally at the manubrium).
     factors = np.linspace(CARTILAGE_BEND_FACTOR, CARTILAGE_MIN_BEND, 6)
     for factor in factors:
         x, misfit, pts, R, cart, length, radius = solve(factor * half, chord_target)
