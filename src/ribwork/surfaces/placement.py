@@ -28,9 +28,8 @@ matrices.
   horizontally, or rising at the tabulated ``cartilage_arrival_elevation``: rib 1 descends onto
   the manubrium) or merges with the cartilage above (8-10). Its centre line is a
   turn-straight-turn curve (two circular arcs joined by a straight piece; Dubins 1957) of the
-  tabulated length, as gently
-  bent as that length allows and nowhere tighter than ``CARTILAGE_BEND_FACTOR`` section
-  half-sizes (the rib's end section counting at the costochondral end); the chord the angles
+  tabulated length, as gently bent as that length allows and nowhere tighter than
+  ``CARTILAGE_BEND_FACTOR`` section half-sizes (the rib's end section counting at the costochondral end); the chord the angles
   above are solved for is refined until the curve has that length. A cartilage too short for
   such a turn bends tighter, down to ``CARTILAGE_MIN_BEND``. (A cubic Hermite curve
   bent cartilages 3-5 with a radius near their section's half-size: their rib ends leave
