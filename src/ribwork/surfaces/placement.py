@@ -29,11 +29,11 @@ matrices.
   the manubrium) or merges with the cartilage above (8-10). Its centre line is a
   turn-straight-turn curve (two circular arcs joined by a straight piece; Dubins 1957) of the
   tabulated length, as gently bent as that length allows and nowhere tighter than
-  ``CARTILAGE_BEND_FACTOR`` section half-sizes (the rib's end section counting at the costochondral end); the chord the angles
-  above are solved for is refined until the curve has that length. A cartilage too short for
-  such a turn bends tighter, down to ``CARTILAGE_MIN_BEND``. (A cubic Hermite curve
-  bent cartilages 3-5 with a radius near their section's half-size: their rib ends leave
-  almost across the chord.)
+  ``CARTILAGE_BEND_FACTOR`` section half-sizes (the rib's end section counting at the
+  costochondral end); the chord the angles above are solved for is refined until the curve has
+  that length. A cartilage too short for such a turn bends tighter, down to
+  ``CARTILAGE_MIN_BEND``. (A cubic Hermite curve bent cartilages 3-5 with a radius near their
+  section's half-size: their rib ends leave almost across the chord.)
 """
 from __future__ import annotations
 
