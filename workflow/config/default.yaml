@@ -37,10 +37,10 @@ meshing:                   # multi-block hex mesh (issue 3), mm
   # The input surfaces' own facets (2 mm triangles) keep the mesh surface's 95th-percentile
   # distance near 0.09 mm at this density (results/mesh/quality.csv): measured, not enforced.
   check_fidelity: false
-  # Quality limits enforced on these part families; the costal cartilages are measured only
-  # (all 12 meet them since rib 1's cartilage descends onto the manubrium and blends from its flat
-  # rib end over its whole length, data/geometry/rib_levels.csv; results/mesh/quality.csv).
-  checked_parts: [rib, sternum, intercostal, disc]
+  # Quality limits enforced on every part family with elements of its own (vertebrae are rigid);
+  # rib 1's cartilage descends onto the manubrium and blends from its flat rib end over its
+  # whole length (data/geometry/rib_levels.csv), so all 12 cartilages meet them.
+  checked_parts: [rib, cartilage, sternum, intercostal, disc]
 
 thickness:
   atlas: null              # null: the stand-in atlas calibrated to Table 1; else a measured atlas CSV
