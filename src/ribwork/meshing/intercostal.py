@@ -12,7 +12,8 @@ and shares those edge nodes with the ribs' cortical shells (node-to-node connect
    (normalised arc length of each line sheared the quads where the ribs are offset or oblique).
 2. A constant number of rows across the gap, about ``element_size`` apart at the median gap,
    changed where needed to keep the aspect ratio of the narrowest and the widest parts of the
-   gap under ~3; the node count of the rows goes linearly from the upper to the lower edge.
+   gap under 2.5 (nominal; the zipper and the ribs' uneven node spacing add to it, and the
+   limit is 4 at the 99th percentile); the node count of the rows goes linearly from the upper to the lower edge.
 3. Neighbouring rows are zipped by dynamic programming (the least sheared monotone matching
    of their nodes by ``u``): quads, plus one triangle where a row has one node more.
 4. A few guarded Laplacian sweeps of the new nodes only (rib nodes fixed): the iterate with the
@@ -271,7 +272,7 @@ def zip_rows_dp(a: np.ndarray, b: np.ndarray, pa: np.ndarray, pb: np.ndarray, ua
     return quads[::-1], tris[::-1]
 
 
-def _n_cells(gap: np.ndarray, width: float, element_size: float, max_ratio: float = 3.0) -> int:
+def _n_cells(gap: np.ndarray, width: float, element_size: float, max_ratio: float = 2.5) -> int:
     """Number of element rows across the gap: about ``gap / element_size`` at the median gap,
     the nearest count for which both the narrowest (``width`` / row height) and the widest
     (row height / ``width``) parts of the gap stay within ``max_ratio``; if no count does, the
