@@ -157,11 +157,70 @@ def test_checker_can_fail_on_a_sheared_layer():
     assert any("edge" in p for p in _problems(points, layer, a, b))
 
 
-def test_arc_length_pairing_fails_where_projection_passes():
-    from ribwork.meshing.intercostal import bridge_rows
+def _arc_length_bridge(points, row_a, row_b, first_new, element_size=3.0):
+    """The former construction, kept here as the baseline the projection pairing is measured
+    against: rows interpolated by each edge's own normalised arc length, zipped in order."""
+    from ribwork.meshing.intercostal import ShellLayer
 
+    def arc_param(p):
+        s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))]
+        return s / s[-1]
+
+    def resample(p, n):
+        u, un = arc_param(p), np.linspace(0.0, 1.0, n)
+        return np.column_stack([np.interp(un, u, p[:, i]) for i in range(3)])
+
+    def zip_rows(a, b, ua, ub):
+        if len(a) == len(b):
+            return np.column_stack([a[:-1], a[1:], b[1:], b[:-1]]).tolist(), []
+        quads, tris, i, j = [], [], 0, 0
+        while i < len(a) - 1 or j < len(b) - 1:
+            can_a, can_b = i < len(a) - 1, j < len(b) - 1
+            if can_a and can_b:
+                da, db = ua[i + 1] - ua[i], ub[j + 1] - ub[j]
+                if abs(ua[i + 1] - ub[j + 1]) <= 0.5 * min(da, db):
+                    quads.append([a[i], a[i + 1], b[j + 1], b[j]])
+                    i, j = i + 1, j + 1
+                    continue
+                step_a = ua[i + 1] < ub[j + 1]
+            else:
+                step_a = can_a
+            if step_a:
+                tris.append([a[i], a[i + 1], b[j]])
+                i += 1
+            else:
+                tris.append([a[i], b[j + 1], b[j]])
+                j += 1
+        return quads, tris
+
+    pa, pb = points[row_a], points[row_b]
+    na, nb = len(row_a), len(row_b)
+    m = max(na, nb)
+    gap = float(np.median(np.linalg.norm(resample(pa, m) - resample(pb, m), axis=1)))
+    n_rows = max(int(round(gap / element_size)) - 1, 0)
+    rows, params, new_pts, nxt = [row_a], [arc_param(pa)], [], first_new
+    for r in range(1, n_rows + 1):
+        f = r / (n_rows + 1)
+        n = int(round(na + (nb - na) * f))
+        p = (1 - f) * resample(pa, n) + f * resample(pb, n)
+        rows.append(np.arange(nxt, nxt + n))
+        params.append(arc_param(p))
+        new_pts.append(p)
+        nxt += n
+    rows.append(row_b)
+    params.append(arc_param(pb))
+    quads, tris = [], []
+    for r in range(len(rows) - 1):
+        q, t = zip_rows(rows[r], rows[r + 1], params[r], params[r + 1])
+        quads += q
+        tris += t
+    return ShellLayer(np.vstack(new_pts) if new_pts else np.zeros((0, 3)),
+                      np.asarray(quads, dtype=np.int64).reshape(-1, 4), np.asarray(tris, dtype=np.int64).reshape(-1, 3))
+
+
+def test_arc_length_pairing_fails_where_projection_passes():
     points, (a, b) = _pair(*BULGE)
-    old = bridge_rows(points, a, b, first_new=len(points), element_size=3.0)  # normalised arc length
+    old = _arc_length_bridge(points, a, b, first_new=len(points), element_size=3.0)
     assert any("quad SJ" in p for p in _problems(points, old, a, b))
     assert _problems(points, intercostal_layer(points, a, b, first_new=len(points)), a, b) == []
 

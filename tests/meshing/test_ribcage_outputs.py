@@ -138,17 +138,6 @@ def test_not_rib_like_surface_is_refused(tmp_path):
         mesh_swept_surface(path, "rib_L09")
 
 
-def test_intercostal_zipper_is_quad_dominant():
-    from ribwork.meshing.intercostal import _zip_rows
-
-    a, b = np.arange(10), 100 + np.arange(13)
-    quads, tris = _zip_rows(a, b, np.linspace(0, 1, 10), np.linspace(0, 1, 13))
-    # A strip between 10 and 13 nodes: the 3 extra nodes force exactly 3 triangles.
-    assert len(tris) == 3 and len(quads) == 9
-    used = {n for c in quads + tris for n in c}
-    assert used == set(a) | set(b)
-
-
 def test_intercostal_layer_shares_rib_edge_nodes(tmp_path):
     surf, out = tmp_path / "s", tmp_path / "m"
     surf.mkdir()

@@ -16,6 +16,7 @@ spinous process reaches below its body needs a body-only surface).
 from __future__ import annotations
 
 import numpy as np
+from matplotlib.path import Path
 from scipy.spatial import ConvexHull
 
 from ribwork.errors import RibworkInputError
@@ -45,22 +46,12 @@ def end_plate_normal(surface, outward: np.ndarray, within: np.ndarray | None = N
         frame = np.column_stack([u, w])
         inside = np.zeros(len(sel), dtype=bool)
         corners = np.asarray(surface.triangles)[sel].reshape(-1, 3) @ frame
-        inside[sel] = _inside_polygon(corners, within @ frame).reshape(-1, 3).all(axis=1)
+        inside[sel] = Path(within @ frame).contains_points(corners).reshape(-1, 3).all(axis=1)
         sel &= inside
     if not sel.any():
         return outward / np.linalg.norm(outward)
     n = (normals[sel] * area[sel, None]).sum(0)
     return n / np.linalg.norm(n)
-
-
-def _inside_polygon(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
-    """Even-odd test of ``points`` (p, 2) against the closed polygon ``poly`` (m, 2)."""
-    a, b = poly[None, :, :], np.roll(poly, -1, axis=0)[None, :, :]
-    x, y = points[:, 0, None], points[:, 1, None]
-    crosses = (a[..., 1] > y) != (b[..., 1] > y)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        xc = a[..., 0] + (y - a[..., 1]) * (b[..., 0] - a[..., 0]) / (b[..., 1] - a[..., 1])
-    return (crosses & (x < xc)).sum(1) % 2 == 1
 
 
 def rim_loop(surface, outward: np.ndarray, inset: float, name: str, iterations: int = 4) -> np.ndarray:

@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 
 import numba
 import numpy as np
+from scipy.interpolate import CubicHermiteSpline
 
 from ribwork.errors import RibworkInputError
 from ribwork.meshing.centroidal_axis import CentroidalAxis, SurfaceArrays, cross_section, plane_basis
@@ -131,11 +132,8 @@ def _hermite_end(axis: CentroidalAxis, s_b: float, tip: np.ndarray, t_tip: np.nd
     p_b, t_b = p_b[0], t_b[0]
     chord = float(np.linalg.norm(tip - p_b))
     tau = np.linspace(0.0, 1.0, max(int(np.ceil(chord / step)), 4) + 1)[1:, None]
-    h00, h10, h01, h11 = 2 * tau**3 - 3 * tau**2 + 1, tau**3 - 2 * tau**2 + tau, -2 * tau**3 + 3 * tau**2, tau**3 - tau**2
-    d00, d10, d01, d11 = 6 * tau**2 - 6 * tau, 3 * tau**2 - 4 * tau + 1, -6 * tau**2 + 6 * tau, 3 * tau**2 - 2 * tau
-    m0, m1 = chord * t_b, chord * t_tip
-    pts = h00 * p_b + h10 * m0 + h01 * tip + h11 * m1
-    tan = d00 * p_b + d10 * m0 + d01 * tip + d11 * m1
+    curve = CubicHermiteSpline([0.0, 1.0], np.vstack([p_b, tip]), np.vstack([chord * t_b, chord * t_tip]))
+    pts, tan = curve(tau[:, 0]), curve(tau[:, 0], 1)
     keep = axis.s < s_b - 1e-9
     pts = np.vstack([axis.points[keep], p_b[None], pts])
     tan = np.vstack([axis.tangents[keep], t_b[None], tan / np.linalg.norm(tan, axis=1, keepdims=True)])
