@@ -6,7 +6,10 @@ description: Paper-scale run of the whole study (mesh density of the paper, all 
 surfaces:                  # parametric 50th-percentile-male ribcage (data/geometry), mm
   source: parametric       # or 'folder' with folder: <your surfaces>
   folder: ""
-  triangle_size: 2.0       # target triangle edge, mm
+  triangle_size: 1.0       # target triangle edge, mm (ring spacing along each part)
+  # Facets within 0.01 mm of the parametric sections (like a CAD system's STL chord height), so
+  # the mesh is measured against the model's shape rather than against 2-mm facets (issue 3).
+  chord_tolerance: 0.01
   rib_scale: 1.0           # factor on Hutchinson's S, C, h
 
 experiments:
@@ -22,9 +25,9 @@ experiments:
 
 meshing:                   # multi-block hex mesh (issue 3), mm
   element_length: 2.5      # rib element edges of 2-3 mm (Li et al. 2010b)
-  n_around: 16
+  n_around: 18             # with equal chord sag + surface fit: every rib within 0.05 mm (p95)
   n_through: 1
-  cartilage_n_around: 12
+  cartilage_n_around: 14
   cartilage_element_length: 3.0   # cartilages 1-12 keep every quality limit; ~2,400 fewer hexahedra
   potting_length: 20.0
   intercostal_element_size: 3.0   # the paper's 3-mm quad-dominant layer
@@ -32,11 +35,19 @@ meshing:                   # multi-block hex mesh (issue 3), mm
   vertebra_voxel_size: 4.0
   symmetry_tolerance: 0.5
   axis_spacing: 1.0        # 1 mm slicing planes, as in the paper
-  curvature_weight: 0.6
+  curvature_weight: 0.9
+  sag_iterations: 4
+  surface_fit_iterations: 2
+  ring_fraction: 0.3
+  inner_bulge: 0.85
+  max_core_aspect: 3.5
+  max_station_aspect: 3.8
   check_quality: true
-  # The input surfaces' own facets (2 mm triangles) keep the mesh surface's 95th-percentile
-  # distance near 0.09 mm at this density (results/mesh/quality.csv): measured, not enforced.
-  check_fidelity: false
+  check_fidelity: true
+  # Fidelity enforced on the ribs; cartilages and sternum are measured (results/mesh/quality.csv,
+  # report chapter): meeting 0.05 mm there too needs 18-20 nodes around them and stations forced
+  # closer at their thin rib ends, some 12,000 more hexahedra. Vertebrae are rigid voxel meshes.
+  fidelity_checked_parts: [rib]
   # Quality limits enforced on every part family with elements of its own (vertebrae are rigid);
   # rib 1's cartilage descends onto the manubrium and blends from its flat rib end over its
   # whole length (data/geometry/rib_levels.csv), so all 12 cartilages meet them.

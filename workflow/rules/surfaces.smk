@@ -39,6 +39,7 @@ rule surfaces:
         geometry_dir=str(DATA_DIR / "geometry"),
         folder=surfaces_folder(),
         triangle_size=SURFACES["triangle_size"],
+        chord_tolerance=SURFACES["chord_tolerance"],
         rib_scale=SURFACES["rib_scale"],
         code=code_version(*SURFACE_BUILD_CODE),
     threads: 1

@@ -12,16 +12,19 @@ properties:
     default: 2.5
     description: >
       Target station spacing along each rib's centroidal axis (mm); the paper's density follows
-      Li et al. (2010b): rib element edges of about 2-3 mm. Reduced automatically where a rib's
-      sections are so small that hexes would exceed an aspect ratio of 3.5.
+      Li et al. (2010b): rib element edges of about 2-3 mm. Reduced automatically where a hex's
+      edges along the rib would be longer than max_station_aspect times its shortest edge in the
+      section (thin sections, sharp margins, the convex side of a bend).
   n_around:
     type: integer
     minimum: 8
     multipleOf: 2
-    default: 16
+    default: 18
     description: >
       Nodes around each rib cross-section (even). The O-grid's central block takes half of them
-      split between its length and width by the section's shape.
+      split between its length and width by the section's shape (max_core_aspect). With equal
+      chord sag and the surface fit, 18 keeps the mesh surface within 0.05 mm (95th percentile)
+      of sections with 1-1.4 mm margin radii; 16 leaves 0.05-0.056 mm on ribs 1 and 7.
   n_through:
     type: integer
     minimum: 1
@@ -31,7 +34,7 @@ properties:
     type: integer
     minimum: 8
     multipleOf: 2
-    default: 12
+    default: 14
     description: Nodes around each costal cartilage cross-section (even).
   potting_length:
     type: number
@@ -102,10 +105,63 @@ properties:
     type: number
     minimum: 0
     maximum: 1
-    default: 0.6
+    default: 0.9
     description: >
-      Spacing of contour nodes: 0 uniform in arc length, 1 equal chord sag (nodes dense where the
-      section is tightly curved), which keeps the mesh surface close to the input surface.
+      Spacing of contour nodes (ribs, cartilages): 0 uniform in arc length, 1 equal chord sag
+      (nodes dense where the section is tightly curved), which keeps the mesh surface close to
+      the input surface; below 1 the margins' edges stay longer (fewer stations forced closer
+      by the aspect-ratio cap). The sternum uses 0.6.
+  sag_iterations:
+    type: integer
+    minimum: 0
+    default: 4
+    description: >
+      Passes that re-place the contour nodes from the sag measured on each chord (8 sag / h^2
+      as the curvature at the element's scale), so chords sag equally even at margins as sharp as
+      the smoothing of the first estimate; 0: turning-angle curvature only.
+  surface_fit_iterations:
+    type: integer
+    minimum: 0
+    default: 2
+    description: >
+      Least-squares passes moving each part's outer nodes along their normals so its faceted
+      surface straddles the input surface (nodes half a sag outside, chord midpoints half a sag
+      inside) instead of lying inside it: the largest distance about halves and the enclosed
+      volume is kept. 0: nodes stay on the input surface.
+  ring_fraction:
+    type: number
+    exclusiveMinimum: 0
+    exclusiveMaximum: 1
+    default: 0.3
+    description: >
+      Thickness of the O-grid's ring of hexahedra (ribs, cartilages) as a fraction of the section
+      half-width across its minor axis: about the length of the central block's end edges at a
+      margin, so neither is the section's shortest edge.
+  inner_bulge:
+    type: number
+    minimum: 0
+    maximum: 1
+    default: 0.85
+    description: >
+      Shape of the central block's sides (ribs, cartilages): 0 straight between its corners, 1
+      the contour shrunk; high values keep the ring's hexahedra square under contour nodes
+      crowded at the margins.
+  max_core_aspect:
+    type: [number, "null"]
+    minimum: 1
+    default: 3.5
+    description: >
+      Central block of the ribs' and cartilages' sections: the fewest rows of cells across it
+      whose cells are at most this elongated (a flat rib: one row, a quarter fewer hexahedra
+      than square cells); null: cells as square as the count allows.
+  max_station_aspect:
+    type: number
+    minimum: 1
+    default: 3.8
+    description: >
+      Largest ratio of a hex's longest edge along the part to its shortest edge in the section
+      before the stations there move closer (keeps the 99th percentile of the aspect ratio
+      below the limit of 4).
   check_quality:
     type: boolean
     default: true
@@ -126,8 +182,19 @@ properties:
       enum: [rib, cartilage, sternum, intercostal, disc]
     default: [rib, cartilage, sternum]
     description: >-
-      Part families the quality and fidelity checks apply to; the others are measured only
-      (intercostal and disc: quality only, they have no input surface).
+      Part families the quality checks (and, unless fidelity_checked_parts is given, the
+      fidelity checks) apply to; the others are measured only (intercostal and disc: quality
+      only, they have no input surface).
+  fidelity_checked_parts:
+    type: [array, "null"]
+    items:
+      type: string
+      enum: [rib, cartilage, sternum]
+    default: null
+    description: >-
+      Part families the fidelity check (meshing.limits: distance to the input surface, volume)
+      applies to; null: those of checked_parts that have an input surface. The rigid vertebrae
+      (voxel hexahedra) are measured only.
   limits:
     type: object
     description: Quality and fidelity limits of the mesh (issue 3).
@@ -187,8 +254,7 @@ properties:
     default: 0.35
     description: >
       Thickness of the sternum's O-grid ring of elements as a fraction of the section half-size
-      (the ribs use 0.45; on the thin sternal plate 0.35 keeps the 99th percentile of the hex
-      aspect ratio below 4).
+      (on the thin sternal plate 0.35 keeps the 99th percentile of the hex aspect ratio below 4).
   cartilage_element_length:
     type: [number, "null"]
     exclusiveMinimum: 0

@@ -28,6 +28,16 @@ properties:
     description: >
       Target triangle edge length of the parametric surfaces (mm): spacing of the section rings
       along each part and of the points around each section.
+  chord_tolerance:
+    type: [number, "null"]
+    exclusiveMinimum: 0
+    default: null
+    description: >
+      Largest distance (mm) of the parametric surfaces' facets from the parametric sections of
+      the ribs, cartilages and sternum (the chord height of a CAD system's STL export): sets the
+      points around each section beyond triangle_size. The mesh is measured against these
+      facets, so they must follow the shape more closely than the mesh's 0.05 mm; null: points
+      from triangle_size only. Ignored with source 'folder'.
   rib_scale:
     type: number
     minimum: 0.5

@@ -47,10 +47,28 @@ class OGridTemplate:
         return np.array([0, a, a + b, 2 * a + b])
 
 
-def split_around(n_around: int, aspect: float) -> tuple[int, int]:
+def split_around(n_around: int, aspect: float, max_cell_aspect: float | None = None) -> tuple[int, int]:
     """Elements along (m_major) and across (m_minor) the central block for a section whose
-    central block is ``aspect`` times longer than wide: cells as square as the count allows."""
+    central block is ``aspect`` times longer than wide.
+
+    ``max_cell_aspect`` None: cells as square as the count allows (at least two rows across).
+    Otherwise the fewest rows across whose cells are at most ``max_cell_aspect`` times longer one
+    way than the other (the squarest split if none is): a flat rib's core is then one row of
+    cells thick, a quarter fewer hexahedra than the square split, and that element budget goes to
+    nodes around the contour, where the fidelity to the surface is decided.
+    """
     half = n_around // 2
+    if max_cell_aspect is not None and half >= 2:
+        best, best_cell = None, np.inf
+        for m_minor in range(1, half // 2 + 1):
+            m_major = half - m_minor
+            ratio = aspect * m_minor / m_major  # cell length along / across the major axis
+            cell = max(ratio, 1.0 / ratio)
+            if cell <= max_cell_aspect:
+                return m_major, m_minor
+            if cell < best_cell:
+                best, best_cell = (m_major, m_minor), cell
+        return best
     m_major = int(round(half * aspect / (1.0 + aspect)))
     m_minor_min = 2 if half >= 4 else 1
     m_major = min(max(m_major, half // 2), half - m_minor_min)
@@ -105,15 +123,38 @@ def _closed_polyline(uv: np.ndarray):
     return closed, seg, seg_len, s
 
 
+def _chord_sags(closed: np.ndarray, s: np.ndarray, sk: np.ndarray) -> np.ndarray:
+    """Sag (mm) of each chord between consecutive nodes at arc lengths ``sk`` (sorted, in
+    [0, perimeter)) of the closed polygon ``closed`` (arc lengths ``s`` of its vertices): the
+    largest distance of a polygon vertex between the two nodes from their chord."""
+    n = len(sk)
+    nodes = np.column_stack([np.interp(sk, s, closed[:, 0]), np.interp(sk, s, closed[:, 1])])
+    owner = (np.searchsorted(sk, s[:-1], side="right") - 1) % n  # chord holding each vertex
+    a, b = nodes[owner], nodes[(owner + 1) % n]
+    ab = b - a
+    ab_len = np.maximum(np.linalg.norm(ab, axis=1), 1e-12)
+    dist = np.abs((closed[:-1] - a)[:, 0] * ab[:, 1] - (closed[:-1] - a)[:, 1] * ab[:, 0]) / ab_len
+    sag = np.zeros(n)
+    np.maximum.at(sag, owner, dist)
+    return sag
+
+
 def contour_node_fractions(uv: np.ndarray, template: OGridTemplate, start_direction: np.ndarray,
-                           centroid: np.ndarray, curvature_weight: float = 0.6) -> tuple[np.ndarray, float]:
+                           centroid: np.ndarray, curvature_weight: float = 0.6,
+                           sag_iterations: int = 0) -> tuple[np.ndarray, float]:
     """Where the ``n_around`` contour nodes go on the closed CCW polygon ``uv``: their arc-length
     fractions (n_around,) in [0, 1) measured from the point where the ray from ``centroid`` along
     ``start_direction`` (the minor axis) leaves the contour, and that point's arc length (mm).
 
     Spacing blends uniform arc length with the square root of the contour curvature
     (``curvature_weight`` 0 = uniform, 1 = equal chord sag, since the sag of a chord h on radius
-    R is h^2 / 8R); the middle of block side 1 sits at the ray's exit point.
+    R is h^2 / 8R); the middle of block side 1 sits at the ray's exit point. The curvature is
+    first estimated from the polygon's turning angles, smoothed over about a millimetre so that
+    facets do not steer nodes. That blurs a margin whose radius is about as small: each of the
+    ``sag_iterations`` passes then takes, for every chord between the nodes just placed, the
+    curvature 8 sag / h^2 that its measured sag implies (the curvature at the scale of one
+    element, whatever the input's facet size) and places the nodes again; a few passes equalise
+    the chords' sags (to within 3 % on an elliptic rib section).
     """
     n_around = template.n_around
     closed, seg, seg_len, s = _closed_polyline(uv)
@@ -128,25 +169,38 @@ def contour_node_fractions(uv: np.ndarray, template: OGridTemplate, start_direct
     w = np.exp(-0.5 * (dd / max(1.0, 0.02 * perimeter)) ** 2)
     kappa = (w @ kappa) / w.sum(1)
     seg_kappa = 0.5 * (kappa + np.roll(kappa, -1))
-    mean_kappa = (seg_kappa * seg_len).sum() / perimeter
-    dens = (1.0 - curvature_weight) + curvature_weight * np.sqrt(seg_kappa / max(mean_kappa, 1e-12))
-    g = np.concatenate([[0.0], np.cumsum(dens * seg_len)])
-    g *= n_around / g[-1]
     d = start_direction / np.linalg.norm(start_direction)
     nrm = np.array([-d[1], d[0]])
     side = (closed - centroid) @ nrm
     cross = np.flatnonzero(np.sign(side[:-1]) != np.sign(side[1:]))
     if len(cross) == 0:
-        g_tip, s_tip = 0.0, 0.0
+        tip_seg, tip_t, s_tip = 0, 0.0, 0.0
     else:
         t = side[cross] / (side[cross] - side[cross + 1])
         pts = closed[cross] + t[:, None] * seg[cross]
         along = (pts - centroid) @ d
         best = int(np.argmax(along))
-        g_tip = g[cross[best]] + t[best] * (g[cross[best] + 1] - g[cross[best]])
-        s_tip = s[cross[best]] + t[best] * seg_len[cross[best]]
-    gk = (g_tip + np.arange(n_around) - 0.5 * template.m_major) % n_around
-    sk = np.interp(gk, g, s)
+        tip_seg, tip_t = int(cross[best]), float(t[best])
+        s_tip = s[tip_seg] + tip_t * seg_len[tip_seg]
+
+    def place(seg_kappa: np.ndarray) -> np.ndarray:
+        mean_kappa = (seg_kappa * seg_len).sum() / perimeter
+        dens = (1.0 - curvature_weight) + curvature_weight * np.sqrt(seg_kappa / max(mean_kappa, 1e-12))
+        g = np.concatenate([[0.0], np.cumsum(dens * seg_len)])
+        g *= n_around / g[-1]
+        g_tip = g[tip_seg] + tip_t * (g[tip_seg + 1] - g[tip_seg])
+        gk = (g_tip + np.arange(n_around) - 0.5 * template.m_major) % n_around
+        return np.interp(gk, g, s)
+
+    sk = place(seg_kappa)
+    if curvature_weight > 0.0:
+        for _ in range(max(int(sag_iterations), 0)):
+            sk_sorted = np.sort(sk)
+            chord = np.diff(np.r_[sk_sorted, sk_sorted[0] + perimeter])
+            chord_kappa = 8.0 * _chord_sags(closed, s, sk_sorted) / np.maximum(chord, 1e-9) ** 2
+            # Each polygon segment takes the curvature of the chord that holds its midpoint.
+            owner = (np.searchsorted(sk_sorted, (smid + 0.5 * seg_len) % perimeter, side="right") - 1) % n_around
+            sk = place(np.maximum(chord_kappa[owner], 1e-6))
     return ((sk - s_tip) % perimeter) / perimeter, float(s_tip)
 
 

@@ -62,3 +62,61 @@ def check_fidelity(row: dict, limits: FidelityThresholds = FidelityThresholds())
     if problems:
         raise RibworkInputError(f"mesh of part {row['part']} does not follow its surface: " + "; ".join(problems)
                                 + ". Increase meshing.n_around or reduce meshing.element_length.")
+
+
+def signed_distance(surface, samples: np.ndarray) -> np.ndarray:
+    """Distance (mm) of ``samples`` (k, 3) to the closed ``surface`` (trimesh), positive outside
+    (the side of the closest face's outward normal)."""
+    import trimesh
+
+    closest, dist, tri = trimesh.proximity.closest_point(surface, samples)
+    side = np.einsum("ij,ij->i", samples - closest, surface.face_normals[tri])
+    return np.where(side > 0.0, dist, -dist)
+
+
+def fit_surface_nodes(points: np.ndarray, quads: np.ndarray, surface, iterations: int = 2,
+                      max_shift: float = 0.15) -> np.ndarray:
+    """Outer nodes of a part moved along their normals so that its faceted surface fits the input
+    surface in the least-squares sense; returns new points (n, 3), other nodes unmoved.
+
+    A node on a convex surface leaves the chords and bilinear faces between it and its neighbours
+    inside the surface by their sag; the best fit lies between. Each pass measures the signed
+    distance of every node, edge midpoint and face centre of ``quads`` (the samples of
+    :func:`fidelity_row`), and solves for the normal shifts ``delta`` of the nodes that cancel
+    them: min sum (d + W delta)^2, where W holds each sample's bilinear weights on the nodes (1 for
+    a node, 1/2 for an edge midpoint, 1/4 for a centre). Since a sample moves by the weighted mean
+    of its nodes' shifts, balanced chords end equally far either side of the surface (sag/2
+    outside at the nodes, sag/2 inside between them) and the enclosed volume stays that of the
+    input. Shifts are capped at ``max_shift`` mm so that a surface defect cannot drag nodes away.
+    """
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.linalg import lsqr
+
+    pts = np.array(points, dtype=float)
+    q = np.asarray(quads)
+    nodes = np.unique(q)
+    col = np.full(len(pts), -1)
+    col[nodes] = np.arange(len(nodes))
+    cq = col[q]
+    # Unique edges (an edge shared by two quads is one sample).
+    e = np.sort(np.stack([cq, np.roll(cq, -1, axis=1)], axis=-1).reshape(-1, 2), axis=1)
+    e = np.unique(e, axis=0)
+    n_n, n_e, n_q = len(nodes), len(e), len(q)
+    rows = np.concatenate([np.arange(n_n), np.repeat(n_n + np.arange(n_e), 2),
+                           np.repeat(n_n + n_e + np.arange(n_q), 4)])
+    cols = np.concatenate([np.arange(n_n), e.ravel(), cq.ravel()])
+    wts = np.concatenate([np.ones(n_n), np.full(2 * n_e, 0.5), np.full(4 * n_q, 0.25)])
+    W = csr_matrix((wts, (rows, cols)), shape=(n_n + n_e + n_q, n_n))
+    for _ in range(max(int(iterations), 0)):
+        corner = pts[q]
+        qn = np.cross(corner[:, 2] - corner[:, 0], corner[:, 3] - corner[:, 1])  # outward, area-weighted
+        vn = np.zeros((n_n, 3))
+        for c in range(4):
+            np.add.at(vn, cq[:, c], qn)
+        vn /= np.maximum(np.linalg.norm(vn, axis=1, keepdims=True), 1e-12)
+        p = pts[nodes]
+        samples = np.vstack([p, 0.5 * (p[e[:, 0]] + p[e[:, 1]]), p[cq].mean(axis=1)])
+        d = signed_distance(surface, samples)
+        delta = lsqr(W, -d, atol=1e-10, btol=1e-10, iter_lim=500)[0]
+        pts[nodes] += np.clip(delta, -max_shift, max_shift)[:, None] * vn
+    return pts

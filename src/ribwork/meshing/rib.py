@@ -8,7 +8,7 @@ import numpy as np
 
 from ribwork.errors import RibworkInputError
 from ribwork.meshing.centroidal_axis import SurfaceArrays, centroidal_axis, principal_axis
-from ribwork.meshing.fidelity import FidelityThresholds, check_fidelity, fidelity_row
+from ribwork.meshing.fidelity import FidelityThresholds, check_fidelity, fidelity_row, fit_surface_nodes
 from ribwork.meshing.quality import QualityThresholds, check_quality, quality_row
 from ribwork.meshing.surface_checks import load_surface
 from ribwork.meshing.sweep import PartMesh, sweep_part
@@ -19,15 +19,23 @@ class SweepOptions:
     """Density and shape of a swept (O-grid) part mesh; see workflow/schemas/meshing.schema.yaml."""
 
     element_length: float = 2.5  #: target station spacing along the axis, mm
-    n_around: int = 16  #: contour nodes per cross-section (even, >= 8)
+    n_around: int = 18  #: contour nodes per cross-section (even, >= 8)
     n_through: int = 1  #: element layers between central block and contour
     axis_spacing: float = 1.0  #: distance between slicing planes of the centroidal axis, mm
     axis_iterations: int = 3  #: slice-and-recentre passes
-    ring_fraction: float = 0.45  #: ring thickness / section half-width
-    inner_bulge: float = 0.6  #: central block sides: 0 straight, 1 contour-shaped
-    curvature_weight: float = 0.6  #: contour node spacing: 0 uniform, 1 equal chord sag
+    ring_fraction: float = 0.3  #: ring thickness / section half-width (across the minor axis)
+    inner_bulge: float = 0.85  #: central block sides: 0 straight, 1 contour-shaped
+    curvature_weight: float = 0.9  #: contour node spacing: 0 uniform, 1 equal chord sag
+    #: passes equalising the contour chords' measured sags (0: turning-angle curvature only)
+    sag_iterations: int = 4
     straddle: bool = True  #: contour nodes offset so the polygon straddles the curved contour
-    max_station_aspect: float = 3.5  #: cap on station spacing / shortest in-section edge
+    #: least-squares passes fitting the outer nodes to the input surface
+    #: (:func:`~ribwork.meshing.fidelity.fit_surface_nodes`; 0: off)
+    fit_iterations: int = 2
+    #: central block: fewest rows across with cells at most this elongated (None: square cells)
+    max_core_aspect: float | None = 3.5
+    #: cap on a hex's longest edge along the part / its shortest in-section edge
+    max_station_aspect: float = 3.8
     smoothing_iterations: int = 2  #: Taubin passes on the contour nodes (rough surfaces)
     #: closer stations where the axis bends so the surface sags at most this much (mm) below a
     #: chord along the part (None: off); see :func:`~ribwork.meshing.sweep.sweep_part`
@@ -83,9 +91,14 @@ def mesh_swept_surface(path: str | Path, name: str, options: SweepOptions = Swee
                       curvature_weight=options.curvature_weight, straddle=options.straddle,
                       max_station_aspect=options.max_station_aspect,
                       smoothing_iterations=options.smoothing_iterations,
-                      max_sag_along=options.max_sag_along)
+                      max_sag_along=options.max_sag_along, max_core_aspect=options.max_core_aspect,
+                      sag_iterations=options.sag_iterations)
     part.info["source"] = str(path)
     clock["sweep"] = time.perf_counter() - t0
+    if options.fit_iterations > 0:
+        t0 = time.perf_counter()
+        part.points = fit_surface_nodes(part.points, part.quads, mesh, options.fit_iterations)
+        clock["surface fit"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     q = quality_row(name, part.points, part.hexes, part.quads)
     clock["quality"] = time.perf_counter() - t0

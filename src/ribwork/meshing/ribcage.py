@@ -68,10 +68,10 @@ def _write_vtu(path: Path, points, hexes, quads, cell, point, field=None, triang
 
 
 def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: float = 2.5,
-                 n_around: int = 16, n_through: int = 1, cartilage_n_around: int = 12,
+                 n_around: int = 18, n_through: int = 1, cartilage_n_around: int = 14,
                  sternum_n_around: int = 24, sternum_element_length: float = 4.0,
                  potting_length: float = 20.0, symmetry_tolerance: float = 0.5,
-                 axis_spacing: float = 1.0, curvature_weight: float = 0.6, check_quality: bool = True,
+                 axis_spacing: float = 1.0, curvature_weight: float = 0.9, check_quality: bool = True,
                  check_fidelity: bool = True, limits: dict | None = None, check_limits: bool | None = None,
                  checked_parts: tuple | list = ("rib", "cartilage", "sternum"),
                  intercostal_element_size: float = 3.0, intercostal_max_gap: float = 40.0,
@@ -80,7 +80,11 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
                  disc_element_size: float = 3.0, disc_rim_inset: float = 1.0,
                  threads: int = 1, sternum_ring_fraction: float = 0.35,
                  cartilage_element_length: float | None = None,
-                 max_sag_along: float | None = None) -> pd.DataFrame:
+                 max_sag_along: float | None = None, ring_fraction: float = 0.3,
+                 inner_bulge: float = 0.85, max_core_aspect: float | None = 3.5,
+                 max_station_aspect: float = 3.8, sag_iterations: int = 4,
+                 surface_fit_iterations: int = 2,
+                 fidelity_checked_parts: tuple | list | None = None) -> pd.DataFrame:
     """Mesh every rib, costal cartilage and the sternum found in ``surface_dir`` (STL, mm) and
     write the mesh outputs to ``out_dir``. Returns the quality table (one row per part).
 
@@ -112,7 +116,13 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
     ``cartilage_element_length`` (mm): station spacing of the costal cartilages (``None``: the
     ribs' ``element_length``). ``max_sag_along`` (mm or ``None``): ribs only, stations closer
     where the axis bends (a rib's head) so that the surface sags at most this much below a chord
-    along the rib (:func:`~ribwork.meshing.sweep.sweep_part`).
+    along the rib (:func:`~ribwork.meshing.sweep.sweep_part`). ``ring_fraction``,
+    ``inner_bulge``, ``max_core_aspect``, ``max_station_aspect``, ``sag_iterations``,
+    ``surface_fit_iterations``: the O-grid's shape, the contour nodes' equal-sag passes and the
+    least-squares fit of the outer nodes to the input surface, for ribs and cartilages
+    (:class:`~ribwork.meshing.rib.SweepOptions`); the sternum keeps its own ring fraction, square
+    central cells and a fit. ``fidelity_checked_parts``: the families the fidelity check applies
+    to (``None``: ``checked_parts``; ribs, cartilages and the sternum have input surfaces).
     """
     import numba
 
@@ -120,9 +130,11 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
     surface_dir, out_dir = Path(surface_dir), Path(out_dir)
     timings: dict[str, float] = {}
     t_all = time.perf_counter()
+    shape = dict(ring_fraction=ring_fraction, inner_bulge=inner_bulge, max_core_aspect=max_core_aspect,
+                 max_station_aspect=max_station_aspect, sag_iterations=sag_iterations,
+                 fit_iterations=surface_fit_iterations, curvature_weight=curvature_weight)
     rib_opt = SweepOptions(element_length=element_length, n_around=n_around, n_through=n_through,
-                           axis_spacing=axis_spacing, curvature_weight=curvature_weight,
-                           max_sag_along=max_sag_along)
+                           axis_spacing=axis_spacing, max_sag_along=max_sag_along, **shape)
     # The floating ribs' cartilaginous tips are short: accept stubbier parts than a rib. The
     # parametric cartilages bend with radii of 2 section half-sizes or more
     # (ribwork.surfaces.placement): the ribs' 3 mm axis smoothing follows those bends; a
@@ -130,18 +142,23 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
     if cartilage_element_length is None:
         cartilage_element_length = element_length
     cart_opt = SweepOptions(element_length=cartilage_element_length, n_around=cartilage_n_around, n_through=1,
-                            axis_spacing=axis_spacing, curvature_weight=curvature_weight, min_elongation=1.5,
-                            axis_smoothing=3.0)
+                            axis_spacing=axis_spacing, min_elongation=1.5, axis_smoothing=3.0, **shape)
     if check_limits is not None:
         check_quality = check_fidelity = bool(check_limits)
     q_lim, f_lim = _thresholds(limits)
-    enforced = {"quality_limits": q_lim if check_quality else None,
-                "fidelity_limits": f_lim if check_fidelity else None}
-    measured = {"quality_limits": None, "fidelity_limits": None}
     unknown = set(checked_parts) - {"rib", "cartilage", "sternum", "intercostal", "disc"}
     if unknown:
         raise RibworkInputError(f"meshing.checked_parts: unknown part families {sorted(unknown)}; "
                                 "valid: rib, cartilage, sternum, intercostal, disc")
+    fidelity_parts = set(checked_parts if fidelity_checked_parts is None else fidelity_checked_parts)
+    unknown = fidelity_parts - {"rib", "cartilage", "sternum"}
+    if unknown:
+        raise RibworkInputError(f"meshing.fidelity_checked_parts: unknown or surface-less part families "
+                                f"{sorted(unknown)}; valid: rib, cartilage, sternum")
+
+    def limits_for(family: str) -> dict:
+        return {"quality_limits": q_lim if check_quality and family in checked_parts else None,
+                "fidelity_limits": f_lim if check_fidelity and family in fidelity_parts else None}
     parts: list[tuple[str, str, PartMesh, dict]] = []  # (kind, name, mesh, meta)
     rows = []
     symmetry_log = []
@@ -153,7 +170,7 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
                                ("cartilage", {(s, n): surface_dir / f"cartilage_{s}{n:02d}.stl"
                                               for s in SIDES for n in RIB_LEVELS}, cart_opt)):
         t0 = time.perf_counter()
-        limits = enforced if family in checked_parts else measured
+        limits = limits_for(family)
         for level in RIB_LEVELS:
             left_path, right_path = files.get(("L", level)), files.get(("R", level))
             meshed = {}
@@ -227,11 +244,16 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
     t0 = time.perf_counter()
     sternum_path = surface_dir / "sternum.stl"
     if sternum and sternum_path.is_file():
+        # The sternal plate's rounded-rectangle sections keep square central cells and a milder
+        # curvature weighting: at the ribs' settings its corners' short edges break the
+        # aspect-ratio limit (99th percentile 4.2).
         st_opt = SweepOptions(element_length=sternum_element_length, n_around=sternum_n_around, n_through=1,
-                              axis_spacing=axis_spacing, curvature_weight=curvature_weight, axis="principal",
-                              axis_smoothing=6.0, min_elongation=2.0, ring_fraction=sternum_ring_fraction)
+                              axis_spacing=axis_spacing, curvature_weight=0.6, axis="principal",
+                              axis_smoothing=6.0, min_elongation=2.0, ring_fraction=sternum_ring_fraction,
+                              inner_bulge=0.6, max_core_aspect=None, sag_iterations=sag_iterations,
+                              max_station_aspect=max_station_aspect, fit_iterations=surface_fit_iterations)
         part, q, f = mesh_swept_surface(sternum_path, "sternum", st_opt, start_towards=np.array([0.0, 0.0, 1e4]),
-                                        **(enforced if "sternum" in checked_parts else measured))
+                                        **limits_for("sternum"))
         parts.append(("sternum", "sternum", part, {"side": None, "level": None}))
         rows.append({**q, **{k: v for k, v in f.items() if k != "part"}})
     if sternum:

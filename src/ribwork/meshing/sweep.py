@@ -340,34 +340,49 @@ def sweep_part(surf: SurfaceArrays, axis: CentroidalAxis, name: str, element_len
                n_around: int, n_through: int, ring_fraction: float = 0.45, inner_bulge: float = 0.6,
                curvature_weight: float = 0.6, straddle: bool = True, max_station_aspect: float = 3.5,
                smoothing_iterations: int = 2, max_sag_along: float | None = None,
-               up: np.ndarray | None = None) -> PartMesh:
+               up: np.ndarray | None = None, max_core_aspect: float | None = None,
+               sag_iterations: int = 0) -> PartMesh:
     """Hex/quad mesh of an elongated closed surface swept along ``axis`` (station 0 at axis start).
 
     ``element_length`` (mm) is the target station spacing. Where a station's sections are so
-    small that this spacing would make hexes longer than ``max_station_aspect`` times its
-    shortest in-section edge, the stations are placed closer there (a second pass); so they are
+    small, or the part bends so tightly, that this spacing would make a hex's edges along the part
+    longer than ``max_station_aspect`` times its shortest in-section edge, the stations are placed
+    closer there (a second pass); so they are
     where the axis bends (a rib's head) so tightly that the chord between two stations on the
     convex side of the surface would sag more than ``max_sag_along`` (mm) below it (``None``: no
     such refinement; 0.01 mm brings a rib head's fidelity to that of its middle for some 15-25 %
     more hexahedra). ``up`` (3,) orients
     the sections' major axis (default +z, superior). Raises :class:`RibworkInputError` if a
-    station has no section.
+    station has no section. ``max_core_aspect``: see
+    :func:`~ribwork.meshing.cross_section.split_around` (None: square central-block cells);
+    ``sag_iterations``: see :func:`~ribwork.meshing.cross_section.contour_node_fractions`.
     """
     kwargs = dict(ring_fraction=ring_fraction, inner_bulge=inner_bulge, curvature_weight=curvature_weight,
-                  straddle=straddle, up=up, smoothing_iterations=smoothing_iterations)
+                  straddle=straddle, up=up, smoothing_iterations=smoothing_iterations,
+                  max_core_aspect=max_core_aspect, sag_iterations=sag_iterations)
     part = _sweep_once(surf, axis, name, element_length, n_around, n_through, **kwargs)
-    # Shortest in-section edge at each station, from the bottom faces of its hexes.
-    bottom = part.hexes[:, :4]
-    all_edges = np.linalg.norm(part.points[bottom] - part.points[np.roll(bottom, -1, axis=1)], axis=2)
+    # Per station interval: the shortest in-section edge of its hexes (both faces) and their
+    # longest edge along the part, which on the convex side of a bend is longer than the station
+    # spacing by 1 + kappa r. Where the two are further apart than max_station_aspect, the
+    # stations there move closer in proportion.
+    h = part.hexes
+    bottom, top = h[:, :4], h[:, 4:]
+    in_section = np.minimum(
+        np.linalg.norm(part.points[bottom] - part.points[np.roll(bottom, -1, axis=1)], axis=2).min(axis=1),
+        np.linalg.norm(part.points[top] - part.points[np.roll(top, -1, axis=1)], axis=2).min(axis=1))
+    along = np.linalg.norm(part.points[top] - part.points[bottom], axis=2).max(axis=1)
     n_st = part.n_stations
-    e = np.full(n_st, np.inf)
-    np.minimum.at(e, part.hex_station, all_edges.min(axis=1))
-    e[-1] = e[-2]
+    e = np.full(n_st - 1, np.inf)
+    np.minimum.at(e, part.hex_station, in_section)
+    a_max = np.zeros(n_st - 1)
+    np.maximum.at(a_max, part.hex_station, along)
+    all_edges = np.linalg.norm(part.points[bottom] - part.points[np.roll(bottom, -1, axis=1)], axis=2)
     e_long = np.zeros(n_st)  # longest in-section edge of the hexes of each station
     np.maximum.at(e_long, part.hex_station, all_edges.max(axis=1))
     e_long[-1] = e_long[-2]
     s1 = np.asarray(part.info["station_s_mm"])
-    step = np.minimum(np.gradient(s1), max_station_aspect * e)
+    interval = np.diff(s1) * np.minimum(1.0, max_station_aspect * e / np.maximum(a_max, 1e-12))
+    step = np.minimum(np.gradient(s1), np.minimum(np.r_[interval, np.inf], np.r_[np.inf, interval]))
     if max_sag_along is not None:
         # Sag of the surface below a chord along the part: the sections turn by kappa * ds per station
         # (kappa: the axis' curvature); at r from the axis on the convex side the surface has a radius
@@ -400,7 +415,8 @@ def sweep_part(surf: SurfaceArrays, axis: CentroidalAxis, name: str, element_len
 def _sweep_once(surf: SurfaceArrays, axis: CentroidalAxis, name: str, element_length: float,
                 n_around: int, n_through: int, ring_fraction: float, inner_bulge: float,
                 curvature_weight: float, straddle: bool, up: np.ndarray | None,
-                smoothing_iterations: int, stations: np.ndarray | None = None) -> PartMesh:
+                smoothing_iterations: int, max_core_aspect: float | None = None,
+                sag_iterations: int = 0, stations: np.ndarray | None = None) -> PartMesh:
     axis, end_angles = align_ends(surf, axis, element_length)
     s = _station_positions(surf, axis, element_length, name) if stations is None else np.asarray(stations)
     n_st = len(s)
@@ -436,7 +452,7 @@ def _sweep_once(surf: SurfaceArrays, axis: CentroidalAxis, name: str, element_le
     hx, hy = np.median(np.array(half), axis=0)
     ring = ring_fraction * min(hx, hy)
     tpl: OGridTemplate = ogrid_template(n_around, n_through,
-                                        split_around(n_around, (hx - ring) / max(hy - ring, 1e-9))[0])
+                                        split_around(n_around, (hx - ring) / max(hy - ring, 1e-9), max_core_aspect)[0])
     # Block side 1 is centred on the minor axis, on the side of -e2 (e2 = t x e1 = +90 deg from e1).
     start_dir = np.column_stack([np.sin(theta), -np.cos(theta)])
     boundary = np.empty((n_st, n_around, 2))
@@ -446,7 +462,7 @@ def _sweep_once(surf: SurfaceArrays, axis: CentroidalAxis, name: str, element_le
     for k, sec in enumerate(sections):
         cen[k] = sec.centroid_uv
         fractions[k], s_tips[k] = contour_node_fractions(sec.uv, tpl, start_dir[k], sec.centroid_uv,
-                                                         curvature_weight)
+                                                         curvature_weight, sag_iterations)
     # The node distribution follows the shape of the section, which changes slowly along the
     # part; smoothing it along the stations keeps facet noise of the input surface from shifting
     # nodes from one station to the next (which would warp the shells).

@@ -21,7 +21,8 @@ from ribwork.surfaces.centroidal_path import measure_path, solve_centroidal_path
 from ribwork.surfaces.geometry_tables import RIB_LEVELS, VERTEBRAE, GeometryTables, read_geometry_tables
 from ribwork.surfaces.placement import (PlacedRib, Sternum, VertebraFrame, build_spine, build_sternum,
                                         place_rib)
-from ribwork.surfaces.triangulate import (around, ellipse_perimeter, loft, mirror_x, signed_volume, stations)
+from ribwork.surfaces.triangulate import (around, around_for_chord, ellipse_perimeter, loft, mirror_x, signed_volume,
+                                          stations)
 
 SIDES = ("L", "R")
 #: normalised arc-length stations reported as posterior / lateral / anterior sections (literature.md 9.3)
@@ -69,7 +70,7 @@ class Ribcage:
 
 
 # --------------------------------------------------------------------------- parts
-def _rib_part(tables: GeometryTables, rib: PlacedRib, triangle_size: float):
+def _rib_part(tables: GeometryTables, rib: PlacedRib, triangle_size: float, chord_tolerance: float | None = None):
     r = tables.rib[rib.level]
     S = measure_path(rib.path)[0]
     m = stations(S, triangle_size, minimum=12)
@@ -83,6 +84,8 @@ def _rib_part(tables: GeometryTables, rib: PlacedRib, triangle_size: float):
     n, b = xs.frames_from_reference(centres, rib.plane_normal, r["section_roll"])
     _check_no_fold(rib, r, tables)
     k = around(float(ellipse_perimeter(r["section_width_mid"], r["section_height_mid"])), triangle_size, minimum=10)
+    if chord_tolerance is not None:
+        k = max(k, around_for_chord(float(width.max()), float(height.max()), triangle_size, chord_tolerance))
     rings = xs.section_rings(centres, n, b, width, height, k)
     v, f = loft(rings)
     return v, f, centres, (n[-1], b[-1], width[-1], height[-1])
@@ -114,7 +117,8 @@ def _check_no_fold(rib: PlacedRib, r: dict, tables: GeometryTables) -> float:
     return margin
 
 
-def _cartilage_part(tables: GeometryTables, rib: PlacedRib, end_frame, triangle_size: float):
+def _cartilage_part(tables: GeometryTables, rib: PlacedRib, end_frame, triangle_size: float,
+                    chord_tolerance: float | None = None):
     r = tables.rib[rib.level]
     curve = rib.cartilage
     seg = np.linalg.norm(np.diff(curve, axis=0), axis=1)
@@ -131,17 +135,24 @@ def _cartilage_part(tables: GeometryTables, rib: PlacedRib, end_frame, triangle_
     width = w0 + (r["cartilage_width"] - w0) * blend
     height = h0 + (r["cartilage_height"] - h0) * blend
     k = around(float(ellipse_perimeter(r["cartilage_width"], r["cartilage_height"])), triangle_size, minimum=10)
+    if chord_tolerance is not None:
+        # the sharpest section is the rib's end one (the blend's start) or the cartilage's own
+        k = max(k, max(around_for_chord(float(w), float(h), triangle_size, chord_tolerance)
+                       for w, h in ((width[0], height[0]), (width[-1], height[-1]))))
     rings = xs.section_rings(centres, n, b, width, height, k)
     return loft(rings)
 
 
-def _sternum_part(sternum: Sternum, triangle_size: float):
+def _sternum_part(sternum: Sternum, triangle_size: float, chord_tolerance: float | None = None):
     m = stations(sternum.length, triangle_size, minimum=12)
     d = np.linspace(0.0, sternum.length, m)
     centres = sternum.point(d)
     n = np.tile([1.0, 0.0, 0.0], (m, 1))
     b = np.tile(sternum.anterior, (m, 1))
     k = around(2.0 * (sternum.widths.max() + sternum.thicknesses.max()), triangle_size, minimum=16)
+    if chord_tolerance is not None:
+        k = max(k, around_for_chord(float(sternum.widths.max()), float(sternum.thicknesses.max()), triangle_size,
+                                    chord_tolerance, exponent=4.0))
     rings = xs.section_rings(centres, n, b, sternum.width(d), sternum.thickness(d), k, exponent=4.0)
     return loft(rings)
 
@@ -183,10 +194,13 @@ def _vertebra_part(tables: GeometryTables, v: VertebraFrame, triangle_size: floa
 
 
 # --------------------------------------------------------------------------- model
-def build_ribcage(geometry_dir: str | Path, triangle_size: float = 2.0, rib_scale: float = 1.0) -> Ribcage:
+def build_ribcage(geometry_dir: str | Path, triangle_size: float = 2.0, rib_scale: float = 1.0,
+                  chord_tolerance: float | None = None) -> Ribcage:
     """Solve and triangulate the whole ribcage in memory (see :func:`build_ribcage_surfaces`)."""
     if not triangle_size > 0:
         raise RibworkInputError(f"surfaces.triangle_size must be > 0 mm (got {triangle_size})")
+    if chord_tolerance is not None and not chord_tolerance > 0:
+        raise RibworkInputError(f"surfaces.chord_tolerance must be > 0 mm or null (got {chord_tolerance})")
     if not 0.5 <= rib_scale <= 1.5:
         raise RibworkInputError(f"surfaces.rib_scale must lie in [0.5, 1.5] (got {rib_scale})")
     tables = read_geometry_tables(geometry_dir)
@@ -204,8 +218,8 @@ def build_ribcage(geometry_dir: str | Path, triangle_size: float = 2.0, rib_scal
         placed = place_rib(tables, spine, sternum, path, level, cartilage_above=above)
         above = placed.cartilage
         ribs[level] = placed
-        v, f, centres, end_frame = _rib_part(tables, placed, triangle_size)
-        cv, cf = _cartilage_part(tables, placed, end_frame, triangle_size)
+        v, f, centres, end_frame = _rib_part(tables, placed, triangle_size, chord_tolerance)
+        cv, cf = _cartilage_part(tables, placed, end_frame, triangle_size, chord_tolerance)
         S, C, h = measure_path(centres)
         sizes = {}
         for region, s0 in REPORT_STATIONS.items():
@@ -249,7 +263,7 @@ def build_ribcage(geometry_dir: str | Path, triangle_size: float = 2.0, rib_scal
                 "min_curvature_radius_mm": min_radius,
                 "rib_volume_mm3": signed_volume(*((v, f) if side == "R" else mirror_x(v, f))),
             })
-    sv, sf = _sternum_part(sternum, triangle_size)
+    sv, sf = _sternum_part(sternum, triangle_size, chord_tolerance)
     parts["sternum.stl"] = Part("sternum.stl", sv, sf, "sternum")
     for name in VERTEBRAE:
         vv, vf = _vertebra_part(tables, spine.vertebrae[name], triangle_size)
@@ -267,7 +281,7 @@ def write_stl(target: str | Path, vertices: np.ndarray, faces: np.ndarray) -> No
 
 
 def build_ribcage_surfaces(geometry_dir: str | Path, out_dir: str | Path, triangle_size: float = 2.0,
-                           rib_scale: float = 1.0) -> None:
+                           rib_scale: float = 1.0, chord_tolerance: float | None = None) -> None:
     """Build the parametric 50th-percentile-male ribcage and write its surfaces.
 
     Parameters
@@ -276,9 +290,14 @@ def build_ribcage_surfaces(geometry_dir: str | Path, out_dir: str | Path, triang
     out_dir : folder that receives the STL files and ``dimensions.csv``.
     triangle_size : target triangle edge length, mm (ring spacing and points around a section).
     rib_scale : factor on every rib's arc length, chord and arc height (1 = the tabulated values).
+    chord_tolerance : largest distance (mm) of a section ring's edges from the parametric section
+        (ribs, cartilages, sternum), which sets the points around; ``None``: ``triangle_size`` only.
+        The meshing stage measures its mesh against these facets, so they should follow the
+        model's shape more closely than the mesh can (its tolerance is 0.05 mm at the 95th
+        percentile).
     """
     out_dir = Path(out_dir)
-    cage = build_ribcage(geometry_dir, triangle_size=triangle_size, rib_scale=rib_scale)
+    cage = build_ribcage(geometry_dir, triangle_size=triangle_size, rib_scale=rib_scale, chord_tolerance=chord_tolerance)
     for name, part in cage.parts.items():
         write_stl(out_dir / name, part.vertices, part.faces)
     write_csv(out_dir / "dimensions.csv", cage.dimensions.round(4))

@@ -68,6 +68,38 @@ def around(perimeter: float, triangle_size: float, minimum: int = 8) -> int:
     return max(minimum, int(np.ceil(perimeter / triangle_size)))
 
 
+def superellipse_polygon_sag(width: float, height: float, k: int, exponent: float = 2.0) -> float:
+    """Largest distance (mm) between the superellipse of full axes ``width`` x ``height`` and the
+    polygon of its ``k`` points at equal parameter steps (the rings of
+    :func:`ribwork.surfaces.cross_section.section_rings`)."""
+    e = 2.0 / exponent
+    sub = 16
+    phi = 2.0 * np.pi * np.arange(k * sub + 1) / (k * sub)
+    c, s = np.cos(phi), np.sin(phi)
+    pts = np.column_stack([0.5 * width * np.sign(c) * np.abs(c) ** e, 0.5 * height * np.sign(s) * np.abs(s) ** e])
+    a, b = pts[:-1:sub], pts[sub::sub]
+    ab = b - a
+    ab_len = np.maximum(np.linalg.norm(ab, axis=1), 1e-12)
+    between = pts[:-1].reshape(k, sub, 2)
+    rel = between - a[:, None, :]
+    dist = np.abs(rel[..., 0] * ab[:, None, 1] - rel[..., 1] * ab[:, None, 0]) / ab_len[:, None]
+    return float(dist.max())
+
+
+def around_for_chord(width: float, height: float, triangle_size: float, chord_tolerance: float | None,
+                     exponent: float = 2.0, minimum: int = 8) -> int:
+    """Points around a superellipse section: edges of about ``triangle_size`` and, with a
+    ``chord_tolerance`` (mm), enough points that no edge strays further than that from the
+    section (as a CAD system's STL export bounds its chord height)."""
+    k = around(float(ellipse_perimeter(width, height)) if exponent == 2.0 else 2.0 * (width + height),
+               triangle_size, minimum)
+    if chord_tolerance is None:
+        return k
+    while superellipse_polygon_sag(width, height, k, exponent) > chord_tolerance and k < 4096:
+        k = int(np.ceil(1.05 * k)) + 1
+    return k
+
+
 def ellipse_perimeter(width, height):
     """Ramanujan's approximation of the perimeter of an ellipse with full axes width, height."""
     a, b = 0.5 * np.asarray(width), 0.5 * np.asarray(height)
