@@ -16,12 +16,12 @@ from ribwork.meshing.fidelity import enclosed_volume
 from ribwork.meshing.keyword import read_deck
 from ribwork.meshing.quality import QualityThresholds, hex_quality
 from ribwork.meshing.rib import SweepOptions, mesh_swept_surface
-from ribwork.meshing.ribcage import mesh_ribcage
+from ribwork.meshing.ribcage import SQUARE_CORE_SECTIONS, mesh_ribcage
 from ribwork.meshing.surface_checks import load_surface
 
 #: As mesh_ribcage sweeps the sternum.
 OPTIONS = SweepOptions(element_length=4.0, n_around=24, n_through=1, axis="principal", axis_smoothing=6.0,
-                       min_elongation=2.0, ring_fraction=0.35)
+                       min_elongation=2.0, **{**SQUARE_CORE_SECTIONS, "ring_fraction": 0.35})
 QUALITY_ONLY = QualityThresholds(p99_aspect_ratio=8.0, max_warpage_deg=15.0)
 
 

@@ -107,10 +107,10 @@ properties:
     maximum: 1
     default: 0.9
     description: >
-      Spacing of contour nodes (ribs, cartilages): 0 uniform in arc length, 1 equal chord sag
+      Spacing of the ribs' contour nodes: 0 uniform in arc length, 1 equal chord sag
       (nodes dense where the section is tightly curved), which keeps the mesh surface close to
       the input surface; below 1 the margins' edges stay longer (fewer stations forced closer
-      by the aspect-ratio cap). The sternum uses 0.6.
+      by the aspect-ratio cap). Cartilages and sternum use 0.6.
   sag_iterations:
     type: integer
     minimum: 0
@@ -134,7 +134,7 @@ properties:
     exclusiveMaximum: 1
     default: 0.3
     description: >
-      Thickness of the O-grid's ring of hexahedra (ribs, cartilages) as a fraction of the section
+      Thickness of the ribs' O-grid ring of hexahedra as a fraction of the section
       half-width across its minor axis: about the length of the central block's end edges at a
       margin, so neither is the section's shortest edge.
   inner_bulge:
@@ -143,7 +143,7 @@ properties:
     maximum: 1
     default: 0.85
     description: >
-      Shape of the central block's sides (ribs, cartilages): 0 straight between its corners, 1
+      Shape of the central block's sides of the rib sections: 0 straight between its corners, 1
       the contour shrunk; high values keep the ring's hexahedra square under contour nodes
       crowded at the margins.
   max_core_aspect:
@@ -151,7 +151,7 @@ properties:
     minimum: 1
     default: 3.5
     description: >
-      Central block of the ribs' and cartilages' sections: the fewest rows of cells across it
+      Central block of the rib sections: the fewest rows of cells across it
       whose cells are at most this elongated (a flat rib: one row, a quarter fewer hexahedra
       than square cells); null: cells as square as the count allows.
   max_station_aspect:

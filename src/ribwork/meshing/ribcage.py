@@ -67,6 +67,10 @@ def _write_vtu(path: Path, points, hexes, quads, cell, point, field=None, triang
             tmp.write_bytes(raw[:tag] + f"<FieldData>{arrays}</FieldData>".encode() + raw[tag:])
 
 
+#: O-grid shape of the costal cartilages' and the sternum's sections (see mesh_ribcage).
+SQUARE_CORE_SECTIONS = dict(ring_fraction=0.45, inner_bulge=0.6, max_core_aspect=None, curvature_weight=0.6)
+
+
 def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: float = 2.5,
                  n_around: int = 18, n_through: int = 1, cartilage_n_around: int = 14,
                  sternum_n_around: int = 24, sternum_element_length: float = 4.0,
@@ -119,9 +123,9 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
     along the rib (:func:`~ribwork.meshing.sweep.sweep_part`). ``ring_fraction``,
     ``inner_bulge``, ``max_core_aspect``, ``max_station_aspect``, ``sag_iterations``,
     ``surface_fit_iterations``: the O-grid's shape, the contour nodes' equal-sag passes and the
-    least-squares fit of the outer nodes to the input surface, for ribs and cartilages
-    (:class:`~ribwork.meshing.rib.SweepOptions`); the sternum keeps its own ring fraction, square
-    central cells and a fit. ``fidelity_checked_parts``: the families the fidelity check applies
+    least-squares fit of the outer nodes to the input surface (:class:`~ribwork.meshing.rib.SweepOptions`):
+    the ribs' sections; cartilages and sternum keep square central cells, a 0.45 (sternum:
+    ``sternum_ring_fraction``) ring and curvature weight 0.6, and share the passes, the cap and the fit. ``fidelity_checked_parts``: the families the fidelity check applies
     to (``None``: ``checked_parts``; ribs, cartilages and the sternum have input surfaces).
     """
     import numba
@@ -141,8 +145,14 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
     # smoother axis cuts across them (warped, flattened elements).
     if cartilage_element_length is None:
         cartilage_element_length = element_length
+    # Cartilages (and the sternum below) keep the square-celled O-grid with the thicker ring: their
+    # sections blend from the rib's flat end (rib 1: 18.4 x 4.8 mm), where a one-row core with the
+    # ribs' thin ring breaks the quad scaled Jacobian (0.47) and aspect-ratio (p99 4.7) limits
+    # at 14 nodes around; the sag passes, the station cap and the surface fit are shared.
+    square_core = dict(SQUARE_CORE_SECTIONS, max_station_aspect=max_station_aspect, sag_iterations=sag_iterations,
+                       fit_iterations=surface_fit_iterations)
     cart_opt = SweepOptions(element_length=cartilage_element_length, n_around=cartilage_n_around, n_through=1,
-                            axis_spacing=axis_spacing, min_elongation=1.5, axis_smoothing=3.0, **shape)
+                            axis_spacing=axis_spacing, min_elongation=1.5, axis_smoothing=3.0, **square_core)
     if check_limits is not None:
         check_quality = check_fidelity = bool(check_limits)
     q_lim, f_lim = _thresholds(limits)
@@ -244,14 +254,11 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
     t0 = time.perf_counter()
     sternum_path = surface_dir / "sternum.stl"
     if sternum and sternum_path.is_file():
-        # The sternal plate's rounded-rectangle sections keep square central cells and a milder
-        # curvature weighting: at the ribs' settings its corners' short edges break the
-        # aspect-ratio limit (99th percentile 4.2).
+        # The sternal plate's rounded-rectangle sections: at the ribs' settings its corners' short
+        # edges break the aspect-ratio limit (99th percentile 4.2).
         st_opt = SweepOptions(element_length=sternum_element_length, n_around=sternum_n_around, n_through=1,
-                              axis_spacing=axis_spacing, curvature_weight=0.6, axis="principal",
-                              axis_smoothing=6.0, min_elongation=2.0, ring_fraction=sternum_ring_fraction,
-                              inner_bulge=0.6, max_core_aspect=None, sag_iterations=sag_iterations,
-                              max_station_aspect=max_station_aspect, fit_iterations=surface_fit_iterations)
+                              axis_spacing=axis_spacing, axis="principal", axis_smoothing=6.0, min_elongation=2.0,
+                              **{**square_core, "ring_fraction": sternum_ring_fraction})
         part, q, f = mesh_swept_surface(sternum_path, "sternum", st_opt, start_towards=np.array([0.0, 0.0, 1e4]),
                                         **limits_for("sternum"))
         parts.append(("sternum", "sternum", part, {"side": None, "level": None}))
