@@ -6,7 +6,7 @@ description: Paper-scale run of the whole study (mesh density of the paper, all 
 surfaces:                  # parametric 50th-percentile-male ribcage (data/geometry), mm
   source: parametric       # or 'folder' with folder: <your surfaces>
   folder: ""
-  triangle_size: 1.0       # target triangle edge, mm (ring spacing along each part)
+  triangle_size: 1.5       # target triangle edge, mm (ring spacing along each part; vertebrae >= 2)
   # Facets within 0.01 mm of the parametric sections (like a CAD system's STL chord height), so
   # the mesh is measured against the model's shape rather than against 2-mm facets (issue 3).
   chord_tolerance: 0.01

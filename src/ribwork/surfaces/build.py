@@ -32,6 +32,10 @@ REPORT_STATIONS = {"posterior": 0.15, "lateral": 0.5, "anterior": 0.9}
 CARTILAGE_BLEND_FRACTION = 0.33
 
 
+#: Smallest facet size (mm) of the rigid vertebrae's surfaces, whatever surfaces.triangle_size.
+VERTEBRA_MIN_TRIANGLE_SIZE = 2.0
+
+
 def rib_name(side: str, level: int) -> str:
     return f"rib_{side}{level:02d}.stl"
 
@@ -266,7 +270,9 @@ def build_ribcage(geometry_dir: str | Path, triangle_size: float = 2.0, rib_scal
     sv, sf = _sternum_part(sternum, triangle_size, chord_tolerance)
     parts["sternum.stl"] = Part("sternum.stl", sv, sf, "sternum")
     for name in VERTEBRAE:
-        vv, vf = _vertebra_part(tables, spine.vertebrae[name], triangle_size)
+        # Rigid parts: finer facets than 2 mm change neither their rigid body nor the disc outlines
+        # measurably, and cost meshing time (the voxel inside test).
+        vv, vf = _vertebra_part(tables, spine.vertebrae[name], max(triangle_size, VERTEBRA_MIN_TRIANGLE_SIZE))
         parts[vertebra_name(name)] = Part(vertebra_name(name), vv, vf, "vertebra")
     return Ribcage(parts=parts, dimensions=pd.DataFrame(rows), ribs=ribs)
 
