@@ -27,7 +27,7 @@ properties:
     default: 2.0
     description: >
       Target triangle edge length of the parametric surfaces (mm): spacing of the section rings
-      along each part and of the points around each section.
+      along each part and of the points around each section (the rigid vertebrae: at least 2 mm).
   chord_tolerance:
     type: [number, "null"]
     exclusiveMinimum: 0
