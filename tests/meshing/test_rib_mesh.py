@@ -75,14 +75,17 @@ def test_noisy_rib_meets_quality_limits_and_follows_the_rib(rib_stl):
 
     The 95th-percentile limit (0.05 mm) is not asked here: the noisy surface itself scatters
     about the rib with a 95th percentile of 0.095 mm, so a smooth mesh can meet it against
-    neither surface (measured: 0.077 mm to the noisy one, 0.062 mm to the clean one).
+    neither surface (measured: 0.083 mm to the noisy one, 0.070 mm to the clean one). At the
+    default options (18 around, sag passes, surface fit, whose smoothing term keeps it from
+    chasing the noise: warpage 11 deg, 14.5 without it). (With 24 around, the one-row core of
+    this rib's thin sternal end makes sliver hexes on the rough surface: scaled Jacobian 0.34.)
     """
     from synthetic_surfaces import synthetic_rib
 
     from ribwork.meshing.fidelity import fidelity_row
 
     path = rib_stl(noise=0.1)
-    part, q, _ = mesh_swept_surface(path, "rib_L05", OPTIONS, fidelity_limits=None)  # quality enforced
+    part, q, _ = mesh_swept_surface(path, "rib_L05", SweepOptions(), fidelity_limits=None)  # quality enforced
     limits = QualityThresholds()
     assert q["hex_n_inverted"] == 0
     assert q["hex_sj_min"] >= limits.hex_min_scaled_jacobian

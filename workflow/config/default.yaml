@@ -45,8 +45,8 @@ meshing:                   # multi-block hex mesh (issue 3), mm
   check_quality: true
   check_fidelity: true
   # Fidelity enforced on the ribs; cartilages and sternum are measured (results/mesh/quality.csv,
-  # report chapter): meeting 0.05 mm there too needs 18-20 nodes around them and stations forced
-  # closer at their thin rib ends, some 12,000 more hexahedra. Vertebrae are rigid voxel meshes.
+  # report chapter): at 18 nodes around, cartilages 1-5 still miss 0.05 mm (0.053-0.061) for
+  # ~7,000 more hexahedra. Vertebrae are rigid voxel meshes.
   fidelity_checked_parts: [rib]
   # Quality limits enforced on every part family with elements of its own (vertebrae are rigid);
   # rib 1's cartilage descends onto the manubrium and blends from its flat rib end over its

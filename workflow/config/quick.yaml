@@ -22,7 +22,7 @@ experiments:
 
 meshing:                   # coarse multi-block hex mesh for tests, mm
   element_length: 5.0
-  n_around: 16             # as default: 12 around smooths rib 1 (Table 1 shifts > 2 %)
+  n_around: 18             # as default: 12 around smooths rib 1 (Table 1 shifts > 2 %)
   n_through: 1
   cartilage_n_around: 8
   potting_length: 20.0
@@ -31,7 +31,7 @@ meshing:                   # coarse multi-block hex mesh for tests, mm
   vertebra_voxel_size: 6.0
   symmetry_tolerance: 0.5
   axis_spacing: 2.0
-  curvature_weight: 0.6
+  curvature_weight: 0.9     # as default (Table 1 within 2 % of the default mesh's)
   check_quality: false      # coarse mesh for tests: measured only
   check_fidelity: false
 

@@ -75,7 +75,7 @@ def signed_distance(surface, samples: np.ndarray) -> np.ndarray:
 
 
 def fit_surface_nodes(points: np.ndarray, quads: np.ndarray, surface, iterations: int = 2,
-                      max_shift: float = 0.15) -> np.ndarray:
+                      max_shift: float = 0.15, smoothing: float = 0.5) -> np.ndarray:
     """Outer nodes of a part moved along their normals so that its faceted surface fits the input
     surface in the least-squares sense; returns new points (n, 3), other nodes unmoved.
 
@@ -87,7 +87,10 @@ def fit_surface_nodes(points: np.ndarray, quads: np.ndarray, surface, iterations
     a node, 1/2 for an edge midpoint, 1/4 for a centre). Since a sample moves by the weighted mean
     of its nodes' shifts, balanced chords end equally far either side of the surface (sag/2
     outside at the nodes, sag/2 inside between them) and the enclosed volume stays that of the
-    input. Shifts are capped at ``max_shift`` mm so that a surface defect cannot drag nodes away.
+    input. ``smoothing`` weighs equations asking neighbouring nodes (quad edges) for equal shifts:
+    the sags' offsets vary slowly over a part, a rough surface's noise does not, and a mesh that
+    chased it would warp. Shifts are capped at ``max_shift`` mm so that a surface defect cannot
+    drag nodes away.
     """
     from scipy.sparse import csr_matrix
     from scipy.sparse.linalg import lsqr
@@ -106,7 +109,13 @@ def fit_surface_nodes(points: np.ndarray, quads: np.ndarray, surface, iterations
                            np.repeat(n_n + n_e + np.arange(n_q), 4)])
     cols = np.concatenate([np.arange(n_n), e.ravel(), cq.ravel()])
     wts = np.concatenate([np.ones(n_n), np.full(2 * n_e, 0.5), np.full(4 * n_q, 0.25)])
-    W = csr_matrix((wts, (rows, cols)), shape=(n_n + n_e + n_q, n_n))
+    n_s = n_n + n_e + n_q
+    if smoothing > 0.0:
+        w = np.sqrt(smoothing)
+        rows = np.concatenate([rows, np.repeat(n_s + np.arange(n_e), 2)])
+        cols = np.concatenate([cols, e.ravel()])
+        wts = np.concatenate([wts, np.tile([w, -w], n_e)])
+    W = csr_matrix((wts, (rows, cols)), shape=(n_s + (n_e if smoothing > 0.0 else 0), n_n))
     for _ in range(max(int(iterations), 0)):
         corner = pts[q]
         qn = np.cross(corner[:, 2] - corner[:, 0], corner[:, 3] - corner[:, 1])  # outward, area-weighted
@@ -117,6 +126,7 @@ def fit_surface_nodes(points: np.ndarray, quads: np.ndarray, surface, iterations
         p = pts[nodes]
         samples = np.vstack([p, 0.5 * (p[e[:, 0]] + p[e[:, 1]]), p[cq].mean(axis=1)])
         d = signed_distance(surface, samples)
-        delta = lsqr(W, -d, atol=1e-10, btol=1e-10, iter_lim=500)[0]
+        rhs = np.concatenate([-d, np.zeros(W.shape[0] - len(d))])
+        delta = lsqr(W, rhs, atol=1e-10, btol=1e-10, iter_lim=500)[0]
         pts[nodes] += np.clip(delta, -max_shift, max_shift)[:, None] * vn
     return pts

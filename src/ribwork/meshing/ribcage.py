@@ -160,8 +160,9 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
     if unknown:
         raise RibworkInputError(f"meshing.checked_parts: unknown part families {sorted(unknown)}; "
                                 "valid: rib, cartilage, sternum, intercostal, disc")
-    fidelity_parts = set(checked_parts if fidelity_checked_parts is None else fidelity_checked_parts)
-    unknown = fidelity_parts - {"rib", "cartilage", "sternum"}
+    with_surface = {"rib", "cartilage", "sternum"}
+    fidelity_parts = set(checked_parts) & with_surface if fidelity_checked_parts is None else set(fidelity_checked_parts)
+    unknown = fidelity_parts - with_surface
     if unknown:
         raise RibworkInputError(f"meshing.fidelity_checked_parts: unknown or surface-less part families "
                                 f"{sorted(unknown)}; valid: rib, cartilage, sternum")
