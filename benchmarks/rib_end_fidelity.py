@@ -1,9 +1,11 @@
 """Fidelity and quality of single rib meshes, at the rib ends and in the middle (issue 3).
 
 Usage: .venv/bin/python benchmarks/rib_end_fidelity.py OUT.csv SURFACE_DIR[,SURFACE_DIR...]
-       [--parts rib_L01,...] [--curvature-weights 0.6,1.0] [--n-around 16]
-Meshes each part (one at a time, limits not enforced) and prints and writes one row per
-(surface dir, part, curvature weight): hex count, distance max / p95 (mm), volume ratio, hex
+       [--parts rib_L01,...] [--curvature-weights 0.9] [--n-around 16,18]
+       [--sag-iterations 4] [--fit-iterations 0,2]
+Meshes each part (one at a time, limits not enforced; other options as SweepOptions' defaults,
+those of the default configuration) and prints and writes one row per (surface dir, part,
+curvature weight, nodes around, sag passes, fit passes): hex count, distance max / p95 (mm), volume ratio, hex
 scaled Jacobian min, hex aspect ratio p99, quad warpage max (deg), and the 95th percentile of
 the side quads' centre distance (mm) within 15 mm of either end and elsewhere.
 """
@@ -11,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import itertools
 import time
 
 import numpy as np
@@ -43,20 +46,25 @@ def main() -> None:
     ap.add_argument("out")
     ap.add_argument("surface_dirs")
     ap.add_argument("--parts", default=",".join(f"rib_L{k:02d}" for k in range(1, 13)))
-    ap.add_argument("--curvature-weights", default="0.6,1.0")
-    ap.add_argument("--n-around", type=int, default=16)
+    ap.add_argument("--curvature-weights", default="0.9")
+    ap.add_argument("--n-around", default="18", help="comma-separated list")
+    ap.add_argument("--sag-iterations", default="4", help="comma-separated list")
+    ap.add_argument("--fit-iterations", default="2", help="comma-separated list")
     ap.add_argument("--max-sag-along", type=float, default=None,
                     help="mm; closer stations where the axis bends (default: off, as meshing.max_sag_along)")
     args = ap.parse_args()
     rows = []
-    for d in args.surface_dirs.split(","):
-        for name in args.parts.split(","):
-            for cw in (float(c) for c in args.curvature_weights.split(",")):
-                r = {"surface_dir": d, "part": name, "curvature_weight": cw,
-                     **row(f"{d}/{name}.stl", name, SweepOptions(n_around=args.n_around, curvature_weight=cw,
-                                                                max_sag_along=args.max_sag_along))}
-                rows.append(r)
-                print(" ".join(f"{k}={v:.3f}" if isinstance(v, float) else f"{k}={v}" for k, v in r.items()), flush=True)
+    ints = lambda text: [int(x) for x in text.split(",")]  # noqa: E731
+    grid = itertools.product(args.surface_dirs.split(","), args.parts.split(","),
+                             (float(c) for c in args.curvature_weights.split(",")), ints(args.n_around),
+                             ints(args.sag_iterations), ints(args.fit_iterations))
+    for d, name, cw, n_around, sag, fit in grid:
+        options = SweepOptions(n_around=n_around, curvature_weight=cw, sag_iterations=sag, fit_iterations=fit,
+                               max_sag_along=args.max_sag_along)
+        r = {"surface_dir": d, "part": name, "curvature_weight": cw, "n_around": n_around, "sag_iterations": sag,
+             "fit_iterations": fit, **row(f"{d}/{name}.stl", name, options)}
+        rows.append(r)
+        print(" ".join(f"{k}={v:.3f}" if isinstance(v, float) else f"{k}={v}" for k, v in r.items()), flush=True)
     with open(args.out, "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()

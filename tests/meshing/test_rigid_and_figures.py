@@ -41,7 +41,7 @@ def test_figures_are_written(tmp_path):
         synthetic_rib(n_along=100, n_around=32).apply_translation([60.0, 0.0, dz]).export(surf / f"rib_L{level:02d}.stl")
     mesh_ribcage(surf, out, n_around=12, element_length=4.0, check_limits=False)
     plot_meshing_figures(out, fig)
-    for name in ("cross_section", "rib_mesh", "model", "quality_histograms"):
+    for name in ("cross_section", "rib_mesh", "model", "quality_histograms", "fidelity"):
         img = np.asarray(Image.open(fig / f"{name}.png").convert("L"), dtype=float)
         # Not blank: a drawing has dark pixels on a light background.
         assert img.std() > 10 and (img < 128).mean() > 0.005, name

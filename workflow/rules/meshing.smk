@@ -78,8 +78,10 @@ rule mesh_figures:
     input:
         dep_ribcage_vtu=rules.mesh_ribcage.output.dep_ribcage_vtu,
         dep_parts=rules.mesh_ribcage.output.dep_parts,
+        dep_quality=rules.mesh_ribcage.output.dep_quality,
     output:
         dep_cross_section="results/mesh/figures/cross_section.png",
+        dep_fidelity="results/mesh/figures/fidelity.png",
         dep_rib_mesh="results/mesh/figures/rib_mesh.png",
         dep_model="results/mesh/figures/model.png",
         dep_histograms="results/mesh/figures/quality_histograms.png",

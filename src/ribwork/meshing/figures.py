@@ -3,7 +3,8 @@
 ``plot_meshing_figures(mesh_dir, out_dir)`` reads ``rib_<L|R><NN>.vtu`` and ``ribcage.vtu`` and
 writes ``cross_section.png`` (one rib's O-grid block layout at mid-length), ``rib_mesh.png`` (the
 multi-block rib mesh, shells coloured by block), ``model.png`` (the whole model, parts coloured
-by kind) and ``quality_histograms.png``. Plotting only: no meshing here.
+by kind), ``quality_histograms.png`` and ``fidelity.png`` (distance to the input surfaces per
+part, from ``quality.csv``). Plotting only: no meshing here.
 """
 from __future__ import annotations
 
@@ -175,9 +176,54 @@ def plot_quality_histograms(ribcage_vtu: Path, out_png: Path) -> None:
     plt.close(fig)
 
 
+def plot_fidelity(quality_csv: Path, out_png: Path) -> None:
+    """Distance of each swept part's mesh surface to its input surface (95th percentile and
+    maximum, mm) and its enclosed volume ratio, left-side parts and the sternum (the right side is
+    the mirrored left mesh where the surfaces mirror), with the issue-3 limits as dashed lines."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import pandas as pd
+
+    from ribwork.meshing.fidelity import FidelityThresholds
+
+    q = pd.read_csv(quality_csv)
+    q = q[q.part.str.match(r"^(rib|cartilage)_L\d\d$") | (q.part == "sternum")]
+    families = [("rib", "#4c72b0"), ("cartilage", "#dd8452"), ("sternum", "#55a868")]
+    lim = FidelityThresholds()
+    panels = [("dist_p95_mm", "95th percentile distance (mm)", [lim.p95_distance_mm]),
+              ("dist_max_mm", "largest distance (mm)", [lim.max_distance_mm]),
+              ("volume_ratio", "volume mesh / surface", [1 - lim.volume_tolerance, 1 + lim.volume_tolerance])]
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.2), dpi=200, sharey=True)
+    labels = []
+    for family, colour in families:
+        rows = q[q.part.str.startswith(family)]
+        labels += [name.replace("_L", " ") for name in rows.part]
+    y = np.arange(len(labels))[::-1]
+    for ax, (column, title, limits) in zip(axes, panels):
+        start = 0
+        for family, colour in families:
+            rows = q[q.part.str.startswith(family)]
+            yy = y[start:start + len(rows)]
+            ax.barh(yy, rows[column].to_numpy() - (1.0 if column == "volume_ratio" else 0.0),
+                    left=1.0 if column == "volume_ratio" else 0.0, color=colour, height=0.8, label=family)
+            start += len(rows)
+        for limit in limits:
+            ax.axvline(limit, color="k", ls="--", lw=1)
+        ax.set_xlabel(title)
+    axes[0].set_yticks(y, labels, fontsize=5)
+    axes[0].legend(fontsize=6, loc="lower right")
+    fig.tight_layout()
+    with atomic_path(out_png) as tmp:
+        fig.savefig(tmp)
+    plt.close(fig)
+
+
 def plot_meshing_figures(mesh_dir: str | Path, out_dir: str | Path) -> None:
-    """Write the chapter's four PNG figures from the mesh outputs in ``mesh_dir``."""
+    """Write the chapter's five PNG figures from the mesh outputs in ``mesh_dir``."""
     mesh_dir, out_dir = Path(mesh_dir), Path(out_dir)
+    plot_fidelity(mesh_dir / "quality.csv", out_dir / "fidelity.png")
     rib = _pick_rib(mesh_dir)
     plot_cross_section(rib, out_dir / "cross_section.png")
     plot_rib_mesh(rib, out_dir / "rib_mesh.png")
