@@ -25,7 +25,8 @@ experiments:
 
 meshing:                   # multi-block hex mesh (issue 3), mm
   element_length: 2.5      # rib element edges of 2-3 mm (Li et al. 2010b)
-  n_around: 18             # with equal chord sag + surface fit: every rib within 0.05 mm (p95)
+  n_around: 16             # each rib: the fewest nodes around, 16 to n_around_max, that meet
+  n_around_max: 20         # the quality and fidelity limits (18 on ribs 1, 7 and 8)
   n_through: 1
   cartilage_n_around: 14
   cartilage_element_length: 3.0   # cartilages 1-12 keep every quality limit; ~2,400 fewer hexahedra

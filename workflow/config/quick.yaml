@@ -22,7 +22,7 @@ experiments:
 
 meshing:                   # coarse multi-block hex mesh for tests, mm
   element_length: 5.0
-  n_around: 18             # as default: 12 around smooths rib 1 (Table 1 shifts > 2 %)
+  n_around: 16             # as default: 12 around smooths rib 1 (Table 1 shifts > 2 %)
   n_through: 1
   cartilage_n_around: 8
   potting_length: 20.0

@@ -31,6 +31,7 @@ rule mesh_ribcage:
         out_dir="results/mesh",
         element_length=MESHING["element_length"],
         n_around=MESHING["n_around"],
+        n_around_max=MESHING["n_around_max"],
         n_through=MESHING["n_through"],
         cartilage_n_around=MESHING["cartilage_n_around"],
         potting_length=MESHING["potting_length"],

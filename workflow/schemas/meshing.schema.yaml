@@ -19,12 +19,22 @@ properties:
     type: integer
     minimum: 8
     multipleOf: 2
-    default: 18
+    default: 16
     description: >
-      Nodes around each rib cross-section (even). The O-grid's central block takes half of them
-      split between its length and width by the section's shape (max_core_aspect). With equal
-      chord sag and the surface fit, 18 keeps the mesh surface within 0.05 mm (95th percentile)
-      of sections with 1-1.4 mm margin radii; 16 leaves 0.05-0.056 mm on ribs 1 and 7.
+      Nodes around each rib cross-section (even), the fewest a rib is meshed with (see
+      n_around_max). The O-grid's central block takes half of them split between its length and
+      width by the section's shape (max_core_aspect).
+  n_around_max:
+    type: [integer, "null"]
+    minimum: 8
+    multipleOf: 2
+    default: 20
+    description: >
+      Each rib takes the fewest nodes around, from n_around up to this in steps of 2, whose mesh
+      meets the enforced quality and fidelity limits (results/mesh/quality.csv, column n_around);
+      null: n_around for every rib. On the stand-in ribcage with equal chord sag and the surface
+      fit, 16 nodes keep ribs 2-6 and 9-12 within 0.05 mm (95th percentile) of their surfaces,
+      ribs 1, 7 and 8 (sharper or longer sections) need 18.
   n_through:
     type: integer
     minimum: 1

@@ -111,3 +111,43 @@ def mesh_swept_surface(path: str | Path, name: str, options: SweepOptions = Swee
     if fidelity_limits is not None:
         check_fidelity(f, fidelity_limits)
     return part, q, f
+
+
+def mesh_to_limits(path: str | Path, name: str, options: SweepOptions, n_around_max: int | None = None,
+                   start_towards: np.ndarray | None = None,
+                   quality_limits: QualityThresholds | None = QualityThresholds(),
+                   fidelity_limits: FidelityThresholds | None = FidelityThresholds(),
+                   surface=None) -> tuple[PartMesh, dict, dict]:
+    """:func:`mesh_swept_surface` with the fewest nodes around, from ``options.n_around`` up to
+    ``n_around_max`` in steps of 2, whose mesh meets the limits given (``None`` limits are not
+    asked for); the last one tried must meet them, else the error names the part and the limit.
+
+    A flat rib with sharp margins needs more nodes around than a rounder one to follow its surface
+    within 0.05 mm; meshing each rib with what it needs keeps the model near the paper's element
+    count. ``part.info["n_around"]`` records the count used.
+    """
+    import logging
+    from dataclasses import replace
+
+    log = logging.getLogger(__name__)
+    n_max = options.n_around if n_around_max is None else max(int(n_around_max), options.n_around)
+    n = options.n_around
+    while True:
+        part, q, f = mesh_swept_surface(path, name, replace(options, n_around=n), start_towards=start_towards,
+                                        quality_limits=None, fidelity_limits=None, surface=surface)
+        problem = None
+        try:
+            if quality_limits is not None:
+                check_quality(name, part.points, part.hexes, part.quads, quality_limits)
+            if fidelity_limits is not None:
+                check_fidelity(f, fidelity_limits)
+        except RibworkInputError as err:
+            problem = err
+        if problem is None or n + 2 > n_max:
+            break
+        log.info("%s: %d nodes around miss a limit (%s); meshing with %d", name, n, problem, n + 2)
+        n += 2
+    part.info["n_around"] = n
+    if problem is not None:
+        raise problem
+    return part, q, f

@@ -25,7 +25,7 @@ from ribwork.meshing.keyword import Deck, write_deck
 from ribwork.meshing.fidelity import fidelity_row
 from ribwork.meshing.quality import check_quality as check_quality_limits
 from ribwork.meshing.quality import quality_row
-from ribwork.meshing.rib import SweepOptions, mesh_swept_surface
+from ribwork.meshing.rib import SweepOptions, mesh_swept_surface, mesh_to_limits
 from ribwork.meshing.rigid import voxel_part
 from ribwork.meshing.surface_checks import load_surface
 from ribwork.meshing.symmetry import mirror_distance, mirror_part
@@ -72,7 +72,7 @@ SQUARE_CORE_SECTIONS = dict(ring_fraction=0.45, inner_bulge=0.6, max_core_aspect
 
 
 def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: float = 2.5,
-                 n_around: int = 18, n_through: int = 1, cartilage_n_around: int = 14,
+                 n_around: int = 16, n_through: int = 1, cartilage_n_around: int = 14,
                  sternum_n_around: int = 24, sternum_element_length: float = 4.0,
                  potting_length: float = 20.0, symmetry_tolerance: float = 0.5,
                  axis_spacing: float = 1.0, curvature_weight: float = 0.9, check_quality: bool = True,
@@ -88,7 +88,8 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
                  inner_bulge: float = 0.85, max_core_aspect: float | None = 3.5,
                  max_station_aspect: float = 3.8, sag_iterations: int = 4,
                  surface_fit_iterations: int = 2,
-                 fidelity_checked_parts: tuple | list | None = None) -> pd.DataFrame:
+                 fidelity_checked_parts: tuple | list | None = None,
+                 n_around_max: int | None = 20) -> pd.DataFrame:
     """Mesh every rib, costal cartilage and the sternum found in ``surface_dir`` (STL, mm) and
     write the mesh outputs to ``out_dir``. Returns the quality table (one row per part).
 
@@ -127,6 +128,9 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
     the ribs' sections; cartilages and sternum keep square central cells, a 0.45 (sternum:
     ``sternum_ring_fraction``) ring and curvature weight 0.6, and share the passes, the cap and the fit. ``fidelity_checked_parts``: the families the fidelity check applies
     to (``None``: ``checked_parts``; ribs, cartilages and the sternum have input surfaces).
+    ``n_around_max``: each rib takes the fewest nodes around, from ``n_around`` up to this (even
+    steps), whose mesh meets the enforced limits (:func:`~ribwork.meshing.rib.mesh_to_limits`;
+    ``None``: ``n_around`` for all).
     """
     import numba
 
@@ -214,14 +218,20 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
                     rib = next((p for k, n, p, m in parts if n == f"rib_{side}{level:02d}"), None)
                     if rib is not None:
                         start = rib.points[rib.point_station == rib.n_stations - 1].mean(0)
-                part, q, f = mesh_swept_surface(path, name, opt, start_towards=start, surface=surface, **limits)
+                if family == "rib":
+                    part, q, f = mesh_to_limits(path, name, opt, n_around_max, start_towards=start,
+                                                surface=surface, **limits)
+                else:
+                    part, q, f = mesh_swept_surface(path, name, opt, start_towards=start, surface=surface,
+                                                    **limits)
+                part.info.setdefault("n_around", opt.n_around)
                 meshed[side] = (part, q, f)
             for side, (part, q, f) in meshed.items():
                 if "mirrored_from" not in part.info:
                     for k, v in part.info.get("timings_s", {}).items():
                         timings[f"{family}: {k}"] = timings.get(f"{family}: {k}", 0.0) + v
                 parts.append((family, part.name, part, {"side": side, "level": level}))
-                rows.append({**q, **{k: v for k, v in f.items() if k != "part"}})
+                rows.append({**q, **{k: v for k, v in f.items() if k != "part"}, "n_around": part.info["n_around"]})
         timings[f"{family}: all"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     for n in range(1, 13):
@@ -263,7 +273,7 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
         part, q, f = mesh_swept_surface(sternum_path, "sternum", st_opt, start_towards=np.array([0.0, 0.0, 1e4]),
                                         **limits_for("sternum"))
         parts.append(("sternum", "sternum", part, {"side": None, "level": None}))
-        rows.append({**q, **{k: v for k, v in f.items() if k != "part"}})
+        rows.append({**q, **{k: v for k, v in f.items() if k != "part"}, "n_around": sternum_n_around})
     if sternum:
         timings["sternum: all"] = time.perf_counter() - t0
     t0 = time.perf_counter()
