@@ -14,7 +14,7 @@ from ribwork.thickness.statistics import STATISTICS
 
 REPO = Path(__file__).resolve().parents[2]
 LEVELS = (1, 6, 10)
-MESHING_KEYS = ("element_length", "n_around", "n_through", "axis_spacing", "curvature_weight")
+MESHING_KEYS = ("element_length", "n_around", "n_through", "axis_spacing", "curvature_weight", "max_station_aspect")
 
 
 def _mesh_and_map(surface_dir: Path, out: Path, config: dict, atlas_csv: Path | None) -> pd.DataFrame:

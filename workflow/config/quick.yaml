@@ -32,6 +32,9 @@ meshing:                   # coarse multi-block hex mesh for tests, mm
   symmetry_tolerance: 0.5
   axis_spacing: 2.0
   curvature_weight: 0.9     # as default (Table 1 within 2 % of the default mesh's)
+  # Stations 5 mm apart everywhere: the default's cap (3.8) would crowd the coarse mesh's stations
+  # at the thin rib ends, and the nodal (unweighted) Table 1 statistics would follow them (+2-6 %).
+  max_station_aspect: 8.0
   check_quality: false      # coarse mesh for tests: measured only
   check_fidelity: false
 
