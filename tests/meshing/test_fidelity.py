@@ -142,3 +142,17 @@ def test_without_sag_passes_and_fit_rib_7_misses_the_fidelity_limit(parametric_r
     _, _, f = mesh_swept_surface(parametric_ribs / f"{name}.stl", name, old, quality_limits=None,
                                  fidelity_limits=None)
     assert f["dist_p95_mm"] > 0.05
+
+
+def test_each_rib_takes_the_nodes_around_it_needs(parametric_ribs):
+    # rib 7's long sections miss 0.05 mm at 16 nodes around (0.053 mm) and meet it at 18
+    from ribwork.errors import RibworkInputError
+    from ribwork.meshing.rib import mesh_to_limits
+
+    path = parametric_ribs / "rib_L07.stl"
+    options = replace(SweepOptions(), n_around=16)
+    part, q, f = mesh_to_limits(path, "rib_L07", options, n_around_max=20)
+    assert part.info["n_around"] == 18 and f["dist_p95_mm"] <= 0.05
+    assert sorted(np.unique(part.point_around[part.point_around >= 0])) == list(range(18))
+    with pytest.raises(RibworkInputError, match="rib_L07.*95th percentile"):
+        mesh_to_limits(path, "rib_L07", options, n_around_max=16)
