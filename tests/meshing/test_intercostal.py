@@ -282,3 +282,14 @@ def test_ribcage_intercostal_check_names_part_and_worst_elements(two_rib_surface
     # Measured only when not a checked family (no cartilage here: nothing is checked).
     mesh_ribcage(two_rib_surfaces, tmp_path, n_around=16, check_fidelity=False, checked_parts=["cartilage"],
                  limits={"max_aspect_ratio": 1.05})
+
+
+def test_row_count_follows_the_local_element_width():
+    # a 12 mm gap whose ribs have 2.5 mm stations except where their sections are thin (1 mm):
+    # 4 rows of 3 mm would make 3:1 quads there; 5 rows keep every part within 2.5:1
+    from ribwork.meshing.intercostal import _n_cells
+
+    gap = np.full(200, 12.0)
+    width = np.where(np.arange(200) < 40, 1.0, 2.5)
+    assert _n_cells(gap, float(np.median(width)), 3.0) == 4
+    assert _n_cells(gap, width, 3.0) == 5

@@ -197,14 +197,17 @@ def zip_rows_dp(a: np.ndarray, b: np.ndarray, pa: np.ndarray, pb: np.ndarray, ua
     return quads[::-1], tris[::-1]
 
 
-def _n_cells(gap: np.ndarray, width: float, element_size: float, max_ratio: float = 2.5) -> int:
+def _n_cells(gap: np.ndarray, width, element_size: float, max_ratio: float = 2.5) -> int:
     """Number of element rows across the gap: about ``gap / element_size`` at the median gap,
     the nearest count for which both the narrowest (``width`` / row height) and the widest
     (row height / ``width``) parts of the gap stay within ``max_ratio``; if no count does, the
-    count that balances the two."""
+    count that balances the two. ``width``: the element width along the ribs, one value or one
+    per gap sample (the ribs' stations are closer where their sections are thin)."""
     target = max(int(round(np.median(gap) / element_size)), 1)
     n = np.arange(1, 200)
-    ratio = np.maximum(width * n / gap.min(), gap.max() / (n * width))
+    w = np.broadcast_to(np.asarray(width, dtype=float), gap.shape)
+    ratio = np.maximum((w[None, :] * n[:, None] / gap[None, :]).max(axis=1),
+                       (gap[None, :] / (n[:, None] * w[None, :])).max(axis=1))
     ok = n[ratio <= max_ratio]
     if len(ok):
         return int(ok[np.argmin(np.abs(ok - target))])
@@ -303,7 +306,10 @@ def intercostal_layer(points: np.ndarray, upper_edge: np.ndarray, lower_edge: np
         return (1 - v) * _line_at(pa, sa, np.interp(u, tab_u, tab_a)) + v * _line_at(pb, sb, np.interp(u, tab_u, tab_b))
 
     gap = np.linalg.norm(at(np.linspace(0.0, 1.0, 200), 1.0) - at(np.linspace(0.0, 1.0, 200), 0.0), axis=1)
-    width = float(np.median(np.r_[np.diff(sa), np.diff(sb)]))
+    u_gap = np.linspace(0.0, 1.0, 200)
+    # element width along the ribs where each gap sample is: the finer of the two edges' spacings
+    width = np.minimum(np.interp(u_gap, 0.5 * (ua[1:] + ua[:-1]), np.diff(sa)),
+                       np.interp(u_gap, 0.5 * (ub[1:] + ub[:-1]), np.diff(sb)))
     n_cells = _n_cells(np.maximum(gap, 1e-6), width, element_size)
     rows, params, row_pts = [upper_edge], [ua], [pa]
     nxt = first_new
