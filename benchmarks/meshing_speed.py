@@ -1,12 +1,15 @@
 """Time per stage of the ribcage meshing (issue 3: whole ribcage at default density < 60 s).
 
-Usage: .venv/bin/python benchmarks/meshing_speed.py [SURFACE_DIR] [--threads N]
+Usage: .venv/bin/python benchmarks/meshing_speed.py [SURFACE_DIR] [--threads N] [--config YAML]
 SURFACE_DIR defaults to results/surfaces; without it the parametric surfaces are built into a
-temporary folder first (data/geometry). Prints the stage timings written to timings.csv.
+temporary folder first (data/geometry, the configuration's surfaces settings). Meshes with the
+configuration's meshing section (default: workflow/config/default.yaml), limits enforced as
+configured, and prints the stage timings written to timings.csv and the wall time.
 """
 from __future__ import annotations
 
 import argparse
+import inspect
 import tempfile
 import time
 from pathlib import Path
@@ -22,7 +25,13 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("surface_dir", nargs="?", default=str(REPO / "results" / "surfaces"))
     ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--config", default=str(REPO / "workflow" / "config" / "default.yaml"))
     args = ap.parse_args()
+    from ribwork.config import load_config
+
+    config = load_config(args.config)
+    accepted = inspect.signature(mesh_ribcage).parameters
+    meshing = {k: v for k, v in config["meshing"].items() if k in accepted}
     with tempfile.TemporaryDirectory() as tmp:
         surface_dir = Path(args.surface_dir)
         if not (surface_dir / "rib_L01.stl").is_file():
@@ -30,14 +39,19 @@ def main() -> None:
 
             t0 = time.perf_counter()
             surface_dir = Path(tmp) / "surfaces"
-            build_ribcage_surfaces(REPO / "data" / "geometry", surface_dir)
+            build_ribcage_surfaces(REPO / "data" / "geometry", surface_dir,
+                                   triangle_size=config["surfaces"]["triangle_size"],
+                                   chord_tolerance=config["surfaces"]["chord_tolerance"])
             print(f"build surfaces (not part of meshing): {time.perf_counter() - t0:.2f} s")
         out = Path(tmp) / "mesh"
-        mesh_ribcage(surface_dir, out, check_limits=False, threads=args.threads)  # default density
+        t0 = time.perf_counter()
+        mesh_ribcage(surface_dir, out, threads=args.threads, **meshing)
+        wall = time.perf_counter() - t0
         timings = pd.read_csv(out / "timings.csv")
         counts = pd.read_csv(out / "element_counts.csv")
     print(timings.to_string(index=False))
     print(counts[counts["kind"] == "model"].to_string(index=False))
+    print(f"wall time of mesh_ribcage: {wall:.1f} s ({args.threads} threads)")
 
 
 if __name__ == "__main__":

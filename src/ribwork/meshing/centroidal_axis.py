@@ -115,15 +115,16 @@ def slice_loops(surf: SurfaceArrays, origin: np.ndarray, normal: np.ndarray) -> 
     d[d == 0.0] = 1e-12  # a vertex exactly on the plane counts as above it
     above = d > 0
     e = surf.edges
-    crossing = above[e[:, 0]] != above[e[:, 1]]
-    if not crossing.any():
+    side = above[surf.faces]
+    cut_faces = np.flatnonzero(side.any(axis=1) & ~side.all(axis=1))
+    if not len(cut_faces):
         return []
-    fe = surf.face_edges
-    fc = crossing[fe]
-    cut_faces = np.flatnonzero(fc.sum(axis=1) == 2)
+    fe = surf.face_edges[cut_faces]
+    fe_vertices = e[fe]
+    fc = above[fe_vertices[..., 0]] != above[fe_vertices[..., 1]]  # two of each cut face's edges
     # Each cut face joins its two crossing edges: a segment of the section.
-    seg = fe[cut_faces][fc[cut_faces]].reshape(-1, 2)
-    edge_ids = np.flatnonzero(crossing)
+    seg = fe[fc].reshape(-1, 2)
+    edge_ids = np.unique(seg)
     local = np.full(len(e), -1, dtype=np.int64)
     local[edge_ids] = np.arange(len(edge_ids))
     seg = local[seg]

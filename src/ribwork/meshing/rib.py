@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from ribwork.errors import RibworkInputError
-from ribwork.meshing.centroidal_axis import SurfaceArrays, centroidal_axis, principal_axis
+from ribwork.meshing.centroidal_axis import CentroidalAxis, SurfaceArrays, centroidal_axis, principal_axis
 from ribwork.meshing.fidelity import FidelityThresholds, check_fidelity, fidelity_row, fit_surface_nodes
 from ribwork.meshing.quality import QualityThresholds, check_quality, quality_row
 from ribwork.meshing.surface_checks import load_surface
@@ -48,27 +48,9 @@ class SweepOptions:
     axis: str = "centroidal"
 
 
-def mesh_swept_surface(path: str | Path, name: str, options: SweepOptions = SweepOptions(),
-                       start_towards: np.ndarray | None = None,
-                       quality_limits: QualityThresholds | None = QualityThresholds(),
-                       fidelity_limits: FidelityThresholds | None = FidelityThresholds(),
-                       surface=None) -> tuple[PartMesh, dict, dict]:
-    """Mesh the closed surface at ``path``; returns the part mesh, its quality row and fidelity row.
-
-    Station 0 is at the end of the axis nearest ``start_towards`` (3,) (for a rib: a point
-    posterior to it, so station 0 is the rib head); default: the end with the smaller y
-    (posterior in the body frame). Raises :class:`ribwork.errors.RibworkInputError` naming the
-    file for a bad surface and naming the part when the mesh misses a quality or fidelity limit
-    (pass ``None`` limits to only measure).
-    """
-    import time
-
-    clock = {}
-    t0 = time.perf_counter()
-    mesh = load_surface(path) if surface is None else surface
-    surf = SurfaceArrays.from_trimesh(mesh)
-    clock["read + check surfaces" if surface is None else "surface arrays"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
+def _oriented_axis(surf: SurfaceArrays, options: SweepOptions, path, start_towards) -> CentroidalAxis:
+    """The part's axis (``options.axis``: centroidal or principal), station 0 at the end nearest
+    ``start_towards`` (default: the end with the smaller y)."""
     if options.axis == "centroidal":
         axis = centroidal_axis(surf, options.axis_spacing, options.axis_iterations, smoothing=options.axis_smoothing,
                                name=str(path), min_elongation=options.min_elongation)
@@ -82,9 +64,40 @@ def mesh_swept_surface(path: str | Path, name: str, options: SweepOptions = Swee
     else:
         target = np.asarray(start_towards, float)
         reverse = np.linalg.norm(axis.points[-1] - target) < np.linalg.norm(axis.points[0] - target)
-    if reverse:
-        axis = axis.reversed()
-    clock[f"{options.axis}_axis"] = time.perf_counter() - t0
+    return axis.reversed() if reverse else axis
+
+
+def mesh_swept_surface(path: str | Path, name: str, options: SweepOptions = SweepOptions(),
+                       start_towards: np.ndarray | None = None,
+                       quality_limits: QualityThresholds | None = QualityThresholds(),
+                       fidelity_limits: FidelityThresholds | None = FidelityThresholds(),
+                       surface=None, prepared: dict | None = None) -> tuple[PartMesh, dict, dict]:
+    """Mesh the closed surface at ``path``; returns the part mesh, its quality row and fidelity row.
+
+    Station 0 is at the end of the axis nearest ``start_towards`` (3,) (for a rib: a point
+    posterior to it, so station 0 is the rib head); default: the end with the smaller y
+    (posterior in the body frame). Raises :class:`ribwork.errors.RibworkInputError` naming the
+    file for a bad surface and naming the part when the mesh misses a quality or fidelity limit
+    (pass ``None`` limits to only measure). ``prepared``: a dict in which the first call keeps the
+    surface arrays and the oriented axis for later calls on the same surface with other section
+    options (the axis depends only on the surface and the axis options).
+    """
+    import time
+
+    clock = {}
+    t0 = time.perf_counter()
+    mesh = load_surface(path) if surface is None else surface
+    if prepared and "axis" in prepared:
+        surf, axis = prepared["surface_arrays"], prepared["axis"]
+        clock["surface arrays"] = time.perf_counter() - t0
+    else:
+        surf = SurfaceArrays.from_trimesh(mesh)
+        clock["read + check surfaces" if surface is None else "surface arrays"] = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        axis = _oriented_axis(surf, options, path, start_towards)
+        clock[f"{options.axis}_axis"] = time.perf_counter() - t0
+        if prepared is not None:
+            prepared.update(surface_arrays=surf, axis=axis)
     t0 = time.perf_counter()
     part = sweep_part(surf, axis, name, options.element_length, options.n_around, options.n_through,
                       ring_fraction=options.ring_fraction, inner_bulge=options.inner_bulge,
@@ -132,9 +145,11 @@ def mesh_to_limits(path: str | Path, name: str, options: SweepOptions, n_around_
     log = logging.getLogger(__name__)
     n_max = options.n_around if n_around_max is None else max(int(n_around_max), options.n_around)
     n = options.n_around
+    prepared: dict = {}  # surface arrays and axis, shared by the attempts
     while True:
         part, q, f = mesh_swept_surface(path, name, replace(options, n_around=n), start_towards=start_towards,
-                                        quality_limits=None, fidelity_limits=None, surface=surface)
+                                        quality_limits=None, fidelity_limits=None, surface=surface,
+                                        prepared=prepared)
         problem = None
         try:
             if quality_limits is not None:

@@ -203,7 +203,12 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
                     dist = mirror_distance(left_surface, surface)
                     if dist <= symmetry_tolerance:
                         part = mirror_part(meshed["L"][0], name)
-                        q, f = _measure(name, part, surface, limits)
+                        if dist < 1e-9:
+                            # An exact mirror image (the parametric build's): element quality, distances
+                            # and volumes do not change under reflection, so the left rows hold.
+                            q, f = ({**row, "part": name} for row in meshed["L"][1:])
+                        else:
+                            q, f = _measure(name, part, surface, limits)
                         key = f"{family}: mirror + measure right side"
                         timings[key] = timings.get(key, 0.0) + time.perf_counter() - t_m
                         meshed["R"] = (part, q, f)
