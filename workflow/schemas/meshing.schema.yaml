@@ -136,8 +136,9 @@ properties:
     description: >
       Least-squares passes moving each part's outer nodes along their normals so its faceted
       surface straddles the input surface (nodes half a sag outside, chord midpoints half a sag
-      inside) instead of lying inside it: the largest distance about halves and the enclosed
-      volume is kept. 0: nodes stay on the input surface.
+      inside) instead of lying inside it: the largest distance falls by about a third (the
+      straddle estimated section by section does part of this already); the enclosed volume ends
+      0.5-1 % below the input's (a bilinear face bulges less than the surface). 0: no fit.
   ring_fraction:
     type: number
     exclusiveMinimum: 0

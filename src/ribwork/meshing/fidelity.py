@@ -86,8 +86,9 @@ def fit_surface_nodes(points: np.ndarray, quads: np.ndarray, surface, iterations
     them: min sum (d + W delta)^2, where W holds each sample's bilinear weights on the nodes (1 for
     a node, 1/2 for an edge midpoint, 1/4 for a centre). Since a sample moves by the weighted mean
     of its nodes' shifts, balanced chords end equally far either side of the surface (sag/2
-    outside at the nodes, sag/2 inside between them) and the enclosed volume stays that of the
-    input. ``smoothing`` weighs equations asking neighbouring nodes (quad edges) for equal shifts:
+    outside at the nodes, sag/2 inside between them). The enclosed volume ends about sag/6 times
+    the surface area below the input's: over a face the chord's deviation averages 2/3 of its
+    sag, not the 1/2 of these samples. ``smoothing`` weighs equations asking neighbouring nodes (quad edges) for equal shifts:
     the sags' offsets vary slowly over a part, a rough surface's noise does not, and a mesh that
     chased it would warp. Shifts are capped at ``max_shift`` mm so that a surface defect cannot
     drag nodes away.

@@ -124,10 +124,12 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
     along the rib (:func:`~ribwork.meshing.sweep.sweep_part`). ``ring_fraction``,
     ``inner_bulge``, ``max_core_aspect``, ``max_station_aspect``, ``sag_iterations``,
     ``surface_fit_iterations``: the O-grid's shape, the contour nodes' equal-sag passes and the
-    least-squares fit of the outer nodes to the input surface (:class:`~ribwork.meshing.rib.SweepOptions`):
-    the ribs' sections; cartilages and sternum keep square central cells, a 0.45 (sternum:
-    ``sternum_ring_fraction``) ring and curvature weight 0.6, and share the passes, the cap and the fit. ``fidelity_checked_parts``: the families the fidelity check applies
-    to (``None``: ``checked_parts``; ribs, cartilages and the sternum have input surfaces).
+    least-squares fit of the outer nodes to the input surface
+    (:class:`~ribwork.meshing.rib.SweepOptions`) of the ribs' sections; cartilages and sternum
+    keep square central cells, a 0.45 (sternum: ``sternum_ring_fraction``) ring and curvature
+    weight 0.6, and share the passes, the cap and the fit. ``fidelity_checked_parts``: the
+    families the fidelity check applies to (``None``: those of ``checked_parts`` with an input
+    surface: ribs, cartilages, sternum).
     ``n_around_max``: each rib takes the fewest nodes around, from ``n_around`` up to this (even
     steps), whose mesh meets the enforced limits (:func:`~ribwork.meshing.rib.mesh_to_limits`;
     ``None``: ``n_around`` for all).
@@ -165,7 +167,10 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
         raise RibworkInputError(f"meshing.checked_parts: unknown part families {sorted(unknown)}; "
                                 "valid: rib, cartilage, sternum, intercostal, disc")
     with_surface = {"rib", "cartilage", "sternum"}
-    fidelity_parts = set(checked_parts) & with_surface if fidelity_checked_parts is None else set(fidelity_checked_parts)
+    if fidelity_checked_parts is None:
+        fidelity_parts = set(checked_parts) & with_surface
+    else:
+        fidelity_parts = set(fidelity_checked_parts)
     unknown = fidelity_parts - with_surface
     if unknown:
         raise RibworkInputError(f"meshing.fidelity_checked_parts: unknown or surface-less part families "
