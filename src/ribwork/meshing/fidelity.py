@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ribwork.errors import RibworkInputError
+from ribwork.errors import MeshLimitError
 
 
 @dataclass(frozen=True)
@@ -51,7 +51,8 @@ def fidelity_row(part: str, points: np.ndarray, quads: np.ndarray, surface) -> d
 
 
 def check_fidelity(row: dict, limits: FidelityThresholds = FidelityThresholds()) -> None:
-    """Raise :class:`RibworkInputError` naming the part if the mesh strays from its surface."""
+    """Raise :class:`~ribwork.errors.MeshLimitError` (a ``RibworkInputError``) naming the part if
+    the mesh strays from its surface."""
     problems = []
     if row["dist_max_mm"] > limits.max_distance_mm:
         problems.append(f"max distance {row['dist_max_mm']:.3f} mm > {limits.max_distance_mm}")
@@ -60,7 +61,7 @@ def check_fidelity(row: dict, limits: FidelityThresholds = FidelityThresholds())
     if abs(row["volume_ratio"] - 1.0) > limits.volume_tolerance:
         problems.append(f"volume ratio {row['volume_ratio']:.4f} outside 1 +- {limits.volume_tolerance}")
     if problems:
-        raise RibworkInputError(f"mesh of part {row['part']} does not follow its surface: " + "; ".join(problems)
+        raise MeshLimitError(f"mesh of part {row['part']} does not follow its surface: " + "; ".join(problems)
                                 + ". Increase meshing.n_around or reduce meshing.element_length.")
 
 
@@ -88,10 +89,10 @@ def fit_surface_nodes(points: np.ndarray, quads: np.ndarray, surface, iterations
     of its nodes' shifts, balanced chords end equally far either side of the surface (sag/2
     outside at the nodes, sag/2 inside between them). The enclosed volume ends about sag/6 times
     the surface area below the input's: over a face the chord's deviation averages 2/3 of its
-    sag, not the 1/2 of these samples. ``smoothing`` weighs equations asking neighbouring nodes (quad edges) for equal shifts:
-    the sags' offsets vary slowly over a part, a rough surface's noise does not, and a mesh that
-    chased it would warp. Shifts are capped at ``max_shift`` mm so that a surface defect cannot
-    drag nodes away.
+    sag, not the 1/2 of these samples. ``smoothing`` weighs equations asking neighbouring nodes
+    (quad edges) for equal shifts: the sags' offsets vary slowly over a part, a rough surface's
+    noise does not, and a mesh that chased it would warp. Shifts are capped at ``max_shift`` mm
+    so that a surface defect cannot drag nodes away.
     """
     from scipy.sparse import csr_matrix
     from scipy.sparse.linalg import lsqr

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from ribwork.errors import RibworkInputError
+from ribwork.errors import MeshLimitError
 
 # Corner c of a hex: its three edge neighbours, ordered so that a positive (right-handed)
 # element has a positive triple product (VTK / LS-DYNA node order).
@@ -154,7 +154,8 @@ def quality_row(part: str, points: np.ndarray, hexes: np.ndarray, quads: np.ndar
 
 def check_quality(part: str, points: np.ndarray, hexes: np.ndarray, quads: np.ndarray,
                   limits: QualityThresholds = QualityThresholds(), n_worst: int = 5) -> None:
-    """Raise :class:`RibworkInputError` naming the part, the failed limit and the worst elements."""
+    """Raise :class:`~ribwork.errors.MeshLimitError` (a ``RibworkInputError``) naming the part,
+    the failed limit and the worst elements."""
     problems = []
     if len(hexes):
         h = hex_quality(points, hexes)
@@ -181,5 +182,5 @@ def check_quality(part: str, points: np.ndarray, hexes: np.ndarray, quads: np.nd
             problems.append(f"{label} {'<' if kind == 'min' else '>'} {limit} in {int(bad.sum())} elements; "
                             f"worst (0-based index in the part): {worst}")
     if problems:
-        raise RibworkInputError(f"mesh quality of part {part} fails the thresholds: " + "; ".join(problems)
+        raise MeshLimitError(f"mesh quality of part {part} fails the thresholds: " + "; ".join(problems)
                                 + ". Refine meshing.element_length / n_around or check the surface there.")

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ribwork.errors import RibworkInputError
+from ribwork.errors import MeshLimitError, RibworkInputError
 from ribwork.meshing.centroidal_axis import CentroidalAxis, SurfaceArrays, centroidal_axis, principal_axis
 from ribwork.meshing.fidelity import FidelityThresholds, check_fidelity, fidelity_row, fit_surface_nodes
 from ribwork.meshing.quality import QualityThresholds, check_quality, quality_row
@@ -147,22 +147,15 @@ def mesh_to_limits(path: str | Path, name: str, options: SweepOptions, n_around_
     n = options.n_around
     prepared: dict = {}  # surface arrays and axis, shared by the attempts
     while True:
-        part, q, f = mesh_swept_surface(path, name, replace(options, n_around=n), start_towards=start_towards,
-                                        quality_limits=None, fidelity_limits=None, surface=surface,
-                                        prepared=prepared)
-        problem = None
         try:
-            if quality_limits is not None:
-                check_quality(name, part.points, part.hexes, part.quads, quality_limits)
-            if fidelity_limits is not None:
-                check_fidelity(f, fidelity_limits)
-        except RibworkInputError as err:
-            problem = err
-        if problem is None or n + 2 > n_max:
+            part, q, f = mesh_swept_surface(path, name, replace(options, n_around=n), start_towards=start_towards,
+                                            quality_limits=quality_limits, fidelity_limits=fidelity_limits,
+                                            surface=surface, prepared=prepared)
             break
-        log.info("%s: %d nodes around miss a limit (%s); meshing with %d", name, n, problem, n + 2)
-        n += 2
+        except MeshLimitError as problem:
+            if n + 2 > n_max:
+                raise
+            log.info("%s: %d nodes around miss a limit (%s); meshing with %d", name, n, problem, n + 2)
+            n += 2
     part.info["n_around"] = n
-    if problem is not None:
-        raise problem
     return part, q, f

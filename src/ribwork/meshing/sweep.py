@@ -367,18 +367,17 @@ def sweep_part(surf: SurfaceArrays, axis: CentroidalAxis, name: str, element_len
     # stations there move closer in proportion.
     h = part.hexes
     bottom, top = h[:, :4], h[:, 4:]
-    in_section = np.minimum(
-        np.linalg.norm(part.points[bottom] - part.points[np.roll(bottom, -1, axis=1)], axis=2).min(axis=1),
-        np.linalg.norm(part.points[top] - part.points[np.roll(top, -1, axis=1)], axis=2).min(axis=1))
+    bottom_edges = np.linalg.norm(part.points[bottom] - part.points[np.roll(bottom, -1, axis=1)], axis=2)
+    top_edges = np.linalg.norm(part.points[top] - part.points[np.roll(top, -1, axis=1)], axis=2)
+    in_section = np.minimum(bottom_edges.min(axis=1), top_edges.min(axis=1))
     along = np.linalg.norm(part.points[top] - part.points[bottom], axis=2).max(axis=1)
     n_st = part.n_stations
     e = np.full(n_st - 1, np.inf)
     np.minimum.at(e, part.hex_station, in_section)
     a_max = np.zeros(n_st - 1)
     np.maximum.at(a_max, part.hex_station, along)
-    all_edges = np.linalg.norm(part.points[bottom] - part.points[np.roll(bottom, -1, axis=1)], axis=2)
     e_long = np.zeros(n_st)  # longest in-section edge of the hexes of each station
-    np.maximum.at(e_long, part.hex_station, all_edges.max(axis=1))
+    np.maximum.at(e_long, part.hex_station, bottom_edges.max(axis=1))
     e_long[-1] = e_long[-2]
     s1 = np.asarray(part.info["station_s_mm"])
     interval = np.diff(s1) * np.minimum(1.0, max_station_aspect * e / np.maximum(a_max, 1e-12))
