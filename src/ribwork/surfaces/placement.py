@@ -135,14 +135,45 @@ class Sternum:
     def length(self) -> float:
         return float(self.knots[-1])
 
+    # Straight between the knots, each knot rounded over about +-2 fillet widths: a straight
+    # profile folded the surface at every knot (32 deg at the xiphisternal junction), and no mesh
+    # with stations a few millimetres apart follows a fold within 0.05 mm. Away from the knots
+    # (the costal attachments of ribs 1, 3, 4 and 6) the profile is the straight one.
     def width(self, d):
-        return np.interp(d, self.knots, self.widths)
+        return filleted_profile(d, self.knots, self.widths, STERNUM_FILLET)
 
     def thickness(self, d):
-        return np.interp(d, self.knots, self.thicknesses)
+        return filleted_profile(d, self.knots, self.thicknesses, STERNUM_FILLET)
 
     def point(self, d):
         return self.notch + np.multiply.outer(np.asarray(d, dtype=float), self.axis)
+
+
+#: Length (mm) over which the sternal body's width and thickness blend into the xiphoid's.
+XIPHISTERNAL_TRANSITION = 12.0
+#: Fillet width (mm, a Gaussian's standard deviation) of the sternum's width and thickness
+#: profiles at their knots.
+STERNUM_FILLET = 4.0
+
+
+def filleted_profile(d, knots: np.ndarray, values: np.ndarray, fillet: float) -> np.ndarray:
+    """The piecewise-linear profile through (``knots``, ``values``) convolved with a Gaussian of
+    standard deviation ``fillet`` (mm), evaluated at ``d``: each interior knot's change of slope
+    is spread smoothly over about +-2 fillets; elsewhere the profile stays straight.
+
+    Exact, not sampled: a change of slope m at knot k is a ramp m max(d - k, 0), and a ramp
+    convolved with a Gaussian is m fillet (z Phi(z) + phi(z)) with z = (d - k) / fillet.
+    """
+    from scipy.special import ndtr
+
+    d = np.asarray(d, dtype=float)
+    profile = np.interp(d, knots, values)
+    slopes = np.diff(values) / np.diff(knots)
+    for k, m in zip(knots[1:-1], np.diff(slopes)):
+        z = (d - k) / fillet
+        smoothed_ramp = z * ndtr(z) + np.exp(-0.5 * z * z) / np.sqrt(2.0 * np.pi)
+        profile = profile + m * fillet * (smoothed_ramp - np.maximum(z, 0.0))
+    return profile
 
 
 def build_sternum(tables: GeometryTables, spine: Spine) -> Sternum:
@@ -164,7 +195,9 @@ def build_sternum(tables: GeometryTables, spine: Spine) -> Sternum:
     axis = np.array([0.0, np.sin(inc), -np.cos(inc)])
     anterior = np.array([0.0, np.cos(inc), np.sin(inc)])
     lm, lb, lx = st["manubrium_length"], st["body_length"], st["xiphoid_length"]
-    knots = np.array([0.0, lm, lm + 0.6 * lb, lm + lb, lm + lb + min(4.0, 0.5 * lx), lm + lb + lx])
+    # the body narrows and thins to the xiphoid over the xiphoid's first 12 mm (at most half of it)
+    knots = np.array([0.0, lm, lm + 0.6 * lb, lm + lb, lm + lb + min(XIPHISTERNAL_TRANSITION, 0.5 * lx),
+                      lm + lb + lx])
     widths = np.array([st["manubrium_width_top"], st["manubrium_width_bottom"], st["body_width_max"],
                        st["body_width_bottom"], st["xiphoid_width_top"], st["xiphoid_width_tip"]])
     thick = np.array([st["manubrium_thickness"], 0.5 * (st["manubrium_thickness"] + st["body_thickness"]),
