@@ -293,3 +293,16 @@ def test_row_count_follows_the_local_element_width():
     width = np.where(np.arange(200) < 40, 1.0, 2.5)
     assert _n_cells(gap, float(np.median(width)), 3.0) == 4
     assert _n_cells(gap, width, 3.0) == 5
+
+
+def test_worker_processes_mesh_as_one_process_does(two_rib_surfaces, tmp_path):
+    # threads > 1 meshes the rib levels on worker processes: the same mesh, node for node
+    from ribwork.meshing.ribcage import mesh_ribcage
+    import meshio
+
+    for threads in (1, 2):
+        mesh_ribcage(two_rib_surfaces, tmp_path / str(threads), n_around=16, check_fidelity=False, threads=threads)
+    one, two = (meshio.read(tmp_path / str(t) / "ribcage.vtu") for t in (1, 2))
+    assert np.array_equal(one.points, two.points)
+    assert all(np.array_equal(a.data, b.data) for a, b in zip(one.cells, two.cells))
+    assert (tmp_path / "1" / "quality.csv").read_text() == (tmp_path / "2" / "quality.csv").read_text()

@@ -1,7 +1,9 @@
 """The sternum (a flat plate, where the iterative centroidal axis folds back on itself) is swept
 with section planes normal to its long principal axis: no inverted element, hex scaled Jacobian
 >= 0.4, quad scaled Jacobian >= 0.5, aspect ratio <= 8; cortical shells on the outer hex faces
-sharing their nodes; part ids, node set of the costal-cartilage attachment and ties in the deck."""
+sharing their nodes; part ids, node set of the costal-cartilage attachment and ties in the deck;
+on the default surface, within the fidelity limits (0.15 mm, 0.05 mm at the 95th percentile,
+volume within 1 %)."""
 from __future__ import annotations
 
 import shutil
@@ -12,16 +14,19 @@ import pandas as pd
 import pytest
 from scipy.spatial.transform import Rotation
 
-from ribwork.meshing.fidelity import enclosed_volume
+from ribwork.errors import MeshLimitError
+from ribwork.meshing.fidelity import FidelityThresholds, enclosed_volume
 from ribwork.meshing.keyword import read_deck
 from ribwork.meshing.quality import QualityThresholds, hex_quality
 from ribwork.meshing.rib import SweepOptions, mesh_swept_surface
-from ribwork.meshing.ribcage import SQUARE_CORE_SECTIONS, mesh_ribcage
+from ribwork.meshing.ribcage import STERNUM_SECTIONS, mesh_ribcage
 from ribwork.meshing.surface_checks import load_surface
 
-#: As mesh_ribcage sweeps the sternum.
-OPTIONS = SweepOptions(element_length=4.0, n_around=24, n_through=1, axis="principal", axis_smoothing=6.0,
-                       min_elongation=2.0, **{**SQUARE_CORE_SECTIONS, "ring_fraction": 0.35})
+#: As mesh_ribcage sweeps the sternum at the default configuration (sternum_element_length 4,
+#: sternum_n_around 26, sternum_ring_fraction 0.3; curvature weight, sag passes, station cap and
+#: surface fit: SweepOptions' defaults, those of the configuration).
+OPTIONS = SweepOptions(element_length=4.0, n_around=26, n_through=1, axis="principal", axis_smoothing=6.0,
+                       min_elongation=2.0, **{**STERNUM_SECTIONS, "ring_fraction": 0.3})
 QUALITY_ONLY = QualityThresholds(p99_aspect_ratio=8.0, max_warpage_deg=15.0)
 
 
@@ -30,7 +35,7 @@ def surfaces(tmp_path_factory, repo):
     from ribwork.surfaces import build_ribcage_surfaces
 
     out = tmp_path_factory.mktemp("surfaces")
-    build_ribcage_surfaces(geometry_dir=repo / "data" / "geometry", out_dir=out, triangle_size=4.0)
+    build_ribcage_surfaces(geometry_dir=repo / "data" / "geometry", out_dir=out, triangle_size=2.0)
     return out
 
 
@@ -51,10 +56,10 @@ def test_sternum_meets_quality_limits(surfaces, tmp_path, rotation_seed):
     assert q["hex_sj_min"] >= limits.hex_min_scaled_jacobian
     assert q["quad_sj_min"] >= limits.quad_min_scaled_jacobian
     assert max(q["hex_ar_max"], q["quad_ar_max"]) <= limits.max_aspect_ratio
-    # issue 3: 99th percentile of the hex aspect ratio <= 4 (4.4 with the ribs' ring fraction 0.45)
+    # issue 3: 99th percentile of the hex aspect ratio <= 4 (4.4 with a ring fraction of 0.4)
     assert q["hex_ar_p99"] <= limits.p99_aspect_ratio
-    # Close to its surface: the xiphoid's step in section size costs some tenths of a mm.
-    assert f["dist_max_mm"] <= 0.6 and f["dist_p95_mm"] <= 0.2
+    # Close to its (2-mm faceted) surface
+    assert f["dist_max_mm"] <= 0.3 and f["dist_p95_mm"] <= 0.1
     assert abs(f["volume_ratio"] - 1.0) <= 0.01
     # Station 0 at the superior end (manubrium) in the body frame; ~4 mm stations along ~195 mm.
     if rotation_seed is None:
@@ -118,3 +123,32 @@ def test_ribcage_outputs_include_sternum(surfaces, tmp_path):
                     break
                 rows.append(sorted(int(row[10 * c: 10 * c + 10]) for c in range(4)))
             assert rows and all(tuple(r) in quads for r in rows), lines[k + 1]
+
+
+@pytest.fixture(scope="module")
+def default_sternum(tmp_path_factory, repo):
+    """sternum.stl as the default configuration builds it (1.5 mm rings, 0.01 mm chord tolerance)."""
+    from ribwork.surfaces.build import build_ribcage, write_stl
+
+    part = build_ribcage(repo / "data" / "geometry", triangle_size=1.5, chord_tolerance=0.01).parts["sternum.stl"]
+    path = tmp_path_factory.mktemp("sternum") / "sternum.stl"
+    write_stl(path, part.vertices, part.faces)
+    return path
+
+
+def test_sternum_meets_the_quality_and_fidelity_limits(default_sternum):
+    # With folds at its profile knots (32 deg at the xiphisternal junction) the surface was 0.40
+    # mm from the mesh there, 0.087 mm at the 95th percentile (24 nodes around).
+    part, q, f = mesh_swept_surface(default_sternum, "sternum", OPTIONS, quality_limits=QualityThresholds(),
+                                    fidelity_limits=FidelityThresholds())
+    assert f["dist_p95_mm"] <= 0.05 and f["dist_max_mm"] <= 0.15 and abs(f["volume_ratio"] - 1.0) <= 0.01
+
+
+def test_sternum_fidelity_test_can_fail(default_sternum):
+    # the same sternum with the contour nodes spaced as before the equal-sag passes (curvature
+    # weight 0.6, none of them) strays further than 0.05 mm at the 95th percentile
+    from dataclasses import replace
+
+    with pytest.raises(MeshLimitError, match=r"sternum.*95th percentile"):
+        mesh_swept_surface(default_sternum, "sternum", replace(OPTIONS, curvature_weight=0.6, sag_iterations=0),
+                           quality_limits=None, fidelity_limits=FidelityThresholds())

@@ -28,7 +28,9 @@ meshing:                   # multi-block hex mesh (issue 3), mm
   n_around: 16             # each rib: the fewest nodes around, 16 to n_around_max, that meet
   n_around_max: 20         # the quality and fidelity limits (18 on ribs 1, 7 and 8)
   n_through: 1
-  cartilage_n_around: 14
+  cartilage_n_around: 16   # each cartilage likewise, 16 to n_around_max (18 on 6-10, 20 on 1-5)
+  cartilage_max_core_aspect: 5.0   # one row of central cells on cartilages 1 and 5-12
+  cartilage_max_sag_along: 0.03    # closer stations where the cartilages bend
   cartilage_element_length: 3.0   # cartilages 1-12 keep every quality limit; ~2,400 fewer hexahedra
   potting_length: 20.0
   intercostal_element_size: 3.0   # the paper's 3-mm quad-dominant layer
@@ -45,10 +47,8 @@ meshing:                   # multi-block hex mesh (issue 3), mm
   max_station_aspect: 3.8
   check_quality: true
   check_fidelity: true
-  # Fidelity enforced on the ribs; cartilages and sternum are measured (results/mesh/quality.csv,
-  # report chapter): at 18 nodes around, cartilages 1-5 still miss 0.05 mm (0.053-0.061) for
-  # ~7,000 more hexahedra. Vertebrae are rigid voxel meshes.
-  fidelity_checked_parts: [rib]
+  # Fidelity enforced on every part swept from a surface; the vertebrae are rigid voxel meshes.
+  fidelity_checked_parts: [rib, cartilage, sternum]
   # Quality limits enforced on every part family with elements of its own (vertebrae are rigid);
   # rib 1's cartilage descends onto the manubrium and blends from its flat rib end over its
   # whole length (data/geometry/rib_levels.csv), so all 12 cartilages meet them.

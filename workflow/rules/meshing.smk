@@ -34,6 +34,8 @@ rule mesh_ribcage:
         n_around_max=MESHING["n_around_max"],
         n_through=MESHING["n_through"],
         cartilage_n_around=MESHING["cartilage_n_around"],
+        cartilage_max_core_aspect=MESHING["cartilage_max_core_aspect"],
+        cartilage_max_sag_along=MESHING["cartilage_max_sag_along"],
         potting_length=MESHING["potting_length"],
         intercostal_element_size=MESHING["intercostal_element_size"],
         intercostal_max_gap=MESHING["intercostal_max_gap"],

@@ -30,9 +30,9 @@ properties:
     multipleOf: 2
     default: 20
     description: >
-      Each rib takes the fewest nodes around, from n_around up to this in steps of 2, whose mesh
-      meets the enforced quality and fidelity limits (results/mesh/quality.csv, column n_around);
-      null: n_around for every rib. On the stand-in ribcage with equal chord sag and the surface
+      Each rib (cartilage) takes the fewest nodes around, from n_around (cartilage_n_around) up to
+      this in steps of 2, whose mesh meets the enforced quality and fidelity limits
+      (results/mesh/quality.csv, column n_around); null: the start count for every part. On the stand-in ribcage with equal chord sag and the surface
       fit, 16 nodes keep ribs 2-6 and 9-12 within 0.05 mm (95th percentile) of their surfaces,
       ribs 1, 7 and 8 (sharper or longer sections) need 18.
   n_through:
@@ -44,8 +44,30 @@ properties:
     type: integer
     minimum: 8
     multipleOf: 2
-    default: 14
-    description: Nodes around each costal cartilage cross-section (even).
+    default: 16
+    description: >
+      Nodes around each costal cartilage cross-section (even), the fewest a cartilage is meshed
+      with: like the ribs, each takes the fewest from this up to n_around_max whose mesh meets
+      the enforced limits. On the stand-in ribcage cartilages 11-12 take 16, 6-10 take 18 and
+      1-5 (sharper rib-end blends) 20.
+  cartilage_max_core_aspect:
+    type: [number, "null"]
+    minimum: 1
+    default: 5.0
+    description: >
+      As max_core_aspect, for the costal cartilages: their 12 x 8 mm sections are rounder than a
+      rib's, and at 3.5 the central block takes two rows of cells where one keeps every quality
+      limit with a fifth fewer hexahedra per station. At 5, cartilages 2-4, whose sections blend
+      from rounder rib ends, keep two rows (at 6-8 cartilage 3 reaches a hex aspect ratio of 4.0
+      at the 99th percentile).
+  cartilage_max_sag_along:
+    type: [number, "null"]
+    exclusiveMinimum: 0
+    default: 0.03
+    description: >
+      As max_sag_along, for the costal cartilages (mm): they bend with radii of about two
+      section half-sizes, where 3-mm stations leave the surface on the convex side 0.05-0.08 mm
+      below the chords; null: off.
   potting_length:
     type: number
     minimum: 0
@@ -76,8 +98,12 @@ properties:
   sternum_n_around:
     type: integer
     minimum: 8
-    default: 24
-    description: Nodes around each sternum cross-section (multiple of 4 for the O-grid).
+    multipleOf: 2
+    default: 26
+    description: >
+      Nodes around each sternum cross-section (even). On the stand-in sternum 24 leave its mesh
+      surface 0.050 mm from the input at the 95th percentile (the limit), 26 0.045 mm; 28 break
+      the aspect-ratio limit on the 55 mm wide manubrium (99th percentile 4.08).
   sternum_element_length:
     type: number
     exclusiveMinimum: 0
@@ -262,10 +288,11 @@ properties:
     type: number
     exclusiveMinimum: 0
     exclusiveMaximum: 1
-    default: 0.35
+    default: 0.3
     description: >
       Thickness of the sternum's O-grid ring of elements as a fraction of the section half-size
-      (on the thin sternal plate 0.35 keeps the 99th percentile of the hex aspect ratio below 4).
+      (on the thin sternal plate, with equal-sag contour nodes, 0.3 keeps the 99th percentile of
+      the hex aspect ratio below 4; 0.4: 4.4).
   cartilage_element_length:
     type: [number, "null"]
     exclusiveMinimum: 0

@@ -137,12 +137,14 @@ def mesh_to_limits(path: str | Path, name: str, options: SweepOptions, n_around_
 
     A flat rib with sharp margins needs more nodes around than a rounder one to follow its surface
     within 0.05 mm; meshing each rib with what it needs keeps the model near the paper's element
-    count. ``part.info["n_around"]`` records the count used.
+    count. ``part.info["n_around"]`` records the count used, ``part.info["n_around_missed"]`` the
+    counts tried before it and the limit each missed.
     """
     import logging
     from dataclasses import replace
 
     log = logging.getLogger(__name__)
+    missed = []
     n_max = options.n_around if n_around_max is None else max(int(n_around_max), options.n_around)
     n = options.n_around
     prepared: dict = {}  # surface arrays and axis, shared by the attempts
@@ -156,6 +158,8 @@ def mesh_to_limits(path: str | Path, name: str, options: SweepOptions, n_around_
             if n + 2 > n_max:
                 raise
             log.info("%s: %d nodes around miss a limit (%s); meshing with %d", name, n, problem, n + 2)
+            missed.append((n, str(problem)))
             n += 2
     part.info["n_around"] = n
+    part.info["n_around_missed"] = missed
     return part, q, f

@@ -67,13 +67,13 @@ def _write_vtu(path: Path, points, hexes, quads, cell, point, field=None, triang
             tmp.write_bytes(raw[:tag] + f"<FieldData>{arrays}</FieldData>".encode() + raw[tag:])
 
 
-#: O-grid shape of the costal cartilages' and the sternum's sections (see mesh_ribcage).
-SQUARE_CORE_SECTIONS = dict(ring_fraction=0.45, inner_bulge=0.6, max_core_aspect=None, curvature_weight=0.6)
+#: O-grid shape of the sternum's sections (see mesh_ribcage); ring thickness: sternum_ring_fraction.
+STERNUM_SECTIONS = dict(inner_bulge=0.6, max_core_aspect=None)
 
 
 def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: float = 2.5,
-                 n_around: int = 16, n_through: int = 1, cartilage_n_around: int = 14,
-                 sternum_n_around: int = 24, sternum_element_length: float = 4.0,
+                 n_around: int = 16, n_through: int = 1, cartilage_n_around: int = 16,
+                 sternum_n_around: int = 26, sternum_element_length: float = 4.0,
                  potting_length: float = 20.0, symmetry_tolerance: float = 0.5,
                  axis_spacing: float = 1.0, curvature_weight: float = 0.9, check_quality: bool = True,
                  check_fidelity: bool = True, limits: dict | None = None, check_limits: bool | None = None,
@@ -82,14 +82,15 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
                  vertebra_voxel_size: float = 4.0, discs: bool = True,
                  sternum: bool = True, sternum_attachment_distance: float = 5.0,
                  disc_element_size: float = 3.0, disc_rim_inset: float = 1.0,
-                 threads: int = 1, sternum_ring_fraction: float = 0.35,
+                 threads: int = 1, sternum_ring_fraction: float = 0.3,
                  cartilage_element_length: float | None = None,
                  max_sag_along: float | None = None, ring_fraction: float = 0.3,
                  inner_bulge: float = 0.85, max_core_aspect: float | None = 3.5,
                  max_station_aspect: float = 3.8, sag_iterations: int = 4,
                  surface_fit_iterations: int = 2,
                  fidelity_checked_parts: tuple | list | None = None,
-                 n_around_max: int | None = 20) -> pd.DataFrame:
+                 n_around_max: int | None = 20, cartilage_max_core_aspect: float | None = 5.0,
+                 cartilage_max_sag_along: float | None = 0.03) -> pd.DataFrame:
     """Mesh every rib, costal cartilage and the sternum found in ``surface_dir`` (STL, mm) and
     write the mesh outputs to ``out_dir``. Returns the quality table (one row per part).
 
@@ -109,15 +110,16 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
     (``*CONSTRAINED_EXTRA_NODES_SET``);
     ``intercostal_element_size`` (mm): element size of the intercostal shell layers, which span
     where adjacent ribs' edges are within ``intercostal_max_gap`` (mm) of each other;
-    ``check_limits`` sets both at once; ``checked_parts``: the part families (rib, cartilage,
-    sternum, intercostal, disc; intercostal layers and discs: quality only, they have no input
-    surface) the checks apply to, the others are measured only; ``sternum``: also sweep
+    ``check_limits`` sets both at once; ``threads``: worker processes meshing the rib levels'
+    ribs and cartilages side by side (1: in this process); ``checked_parts``: the part families
+    (rib, cartilage, sternum, intercostal, disc; intercostal layers and discs: quality only, they
+    have no input surface) the checks apply to, the others are measured only; ``sternum``: also sweep
     ``sternum.stl`` (hex core, cortical shells; section planes normal to its long principal axis); the sternum's surface
     nodes within ``sternum_attachment_distance`` (mm) of a costal cartilage's sternal end form the
     node set ``sternum_costal_attachment``, and each such cartilage end is tied to the sternum's
     cortical shells there. ``sternum_ring_fraction``: O-grid ring thickness / section half-size of
-    the sternum (0.35: the ring's elements across the plate's 5-14 mm thickness stay compact
-    enough for the aspect-ratio limits; at the ribs' 0.45 the 99th percentile is 4.4 > 4).
+    the sternum (0.3: with equal-sag contour nodes it keeps the aspect-ratio limits on the
+    plate's 5-14 mm thickness; at 0.4 the 99th percentile is 4.4 > 4).
     ``cartilage_element_length`` (mm): station spacing of the costal cartilages (``None``: the
     ribs' ``element_length``). ``max_sag_along`` (mm or ``None``): ribs only, stations closer
     where the axis bends (a rib's head) so that the surface sags at most this much below a chord
@@ -125,18 +127,18 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
     ``inner_bulge``, ``max_core_aspect``, ``max_station_aspect``, ``sag_iterations``,
     ``surface_fit_iterations``: the O-grid's shape, the contour nodes' equal-sag passes and the
     least-squares fit of the outer nodes to the input surface
-    (:class:`~ribwork.meshing.rib.SweepOptions`) of the ribs' sections; cartilages and sternum
-    keep square central cells, a 0.45 (sternum: ``sternum_ring_fraction``) ring and curvature
-    weight 0.6, and share the passes, the cap and the fit. ``fidelity_checked_parts``: the
+    (:class:`~ribwork.meshing.rib.SweepOptions`) of the ribs' and cartilages' sections; the
+    cartilages' central block has cells up to ``cartilage_max_core_aspect`` elongated and their
+    stations come closer where they bend so that the surface sags at most
+    ``cartilage_max_sag_along`` (mm) below a chord along them; the sternum has square central
+    cells with straighter sides (``STERNUM_SECTIONS``) and a ``sternum_ring_fraction`` ring.
+    ``fidelity_checked_parts``: the
     families the fidelity check applies to (``None``: those of ``checked_parts`` with an input
     surface: ribs, cartilages, sternum).
-    ``n_around_max``: each rib takes the fewest nodes around, from ``n_around`` up to this (even
-    steps), whose mesh meets the enforced limits (:func:`~ribwork.meshing.rib.mesh_to_limits`;
-    ``None``: ``n_around`` for all).
+    ``n_around_max``: each rib and each cartilage takes the fewest nodes around, from ``n_around``
+    (cartilages: ``cartilage_n_around``) up to this (even steps), whose mesh meets the enforced
+    limits (:func:`~ribwork.meshing.rib.mesh_to_limits`; ``None``: the start count for all).
     """
-    import numba
-
-    numba.set_num_threads(max(int(threads), 1))
     surface_dir, out_dir = Path(surface_dir), Path(out_dir)
     timings: dict[str, float] = {}
     t_all = time.perf_counter()
@@ -151,14 +153,16 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
     # smoother axis cuts across them (warped, flattened elements).
     if cartilage_element_length is None:
         cartilage_element_length = element_length
-    # Cartilages (and the sternum below) keep the square-celled O-grid with the thicker ring: their
-    # sections blend from the rib's flat end (rib 1: 18.4 x 4.8 mm), where a one-row core with the
-    # ribs' thin ring breaks the quad scaled Jacobian (0.47) and aspect-ratio (p99 4.7) limits
-    # at 14 nodes around; the sag passes, the station cap and the surface fit are shared.
-    square_core = dict(SQUARE_CORE_SECTIONS, max_station_aspect=max_station_aspect, sag_iterations=sag_iterations,
-                       fit_iterations=surface_fit_iterations)
+    # Cartilages are swept like the ribs (thin ring, equal-sag contour nodes, surface fit), with
+    # two differences. Their 12 x 8 mm sections are rounder than a rib's: at the ribs' 3.5 the
+    # central block takes two rows of cells, at 5 one on most cartilages, which costs a fifth
+    # fewer hexahedra per station and keeps every quality limit. They bend with radii of two
+    # section half-sizes, where 3-mm stations leave the surface 0.05-0.08 mm below the chords on
+    # the convex side: stations come closer there (cartilage_max_sag_along).
     cart_opt = SweepOptions(element_length=cartilage_element_length, n_around=cartilage_n_around, n_through=1,
-                            axis_spacing=axis_spacing, min_elongation=1.5, axis_smoothing=3.0, **square_core)
+                            axis_spacing=axis_spacing, min_elongation=1.5, axis_smoothing=3.0,
+                            **{**shape, "max_core_aspect": cartilage_max_core_aspect},
+                            max_sag_along=cartilage_max_sag_along)
     if check_limits is not None:
         check_quality = check_fidelity = bool(check_limits)
     q_lim, f_lim = _thresholds(limits)
@@ -186,63 +190,52 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
     present = {k: p for k, p in rib_files.items() if p.is_file()}
     if not present:
         raise RibworkInputError(f"{surface_dir}: no rib surfaces rib_L01.stl ... rib_R12.stl found.")
-    for family, files, opt in (("rib", present, rib_opt),
-                               ("cartilage", {(s, n): surface_dir / f"cartilage_{s}{n:02d}.stl"
-                                              for s in SIDES for n in RIB_LEVELS}, cart_opt)):
-        t0 = time.perf_counter()
-        limits = limits_for(family)
-        for level in RIB_LEVELS:
-            left_path, right_path = files.get(("L", level)), files.get(("R", level))
-            meshed = {}
-            t_load = time.perf_counter()
-            left_surface = load_surface(left_path) if left_path is not None and left_path.is_file() else None
-            right_surface = load_surface(right_path) if right_path is not None and right_path.is_file() else None
-            key = f"{family}: read + check surfaces"
-            timings[key] = timings.get(key, 0.0) + time.perf_counter() - t_load
-            for side, path, surface in (("L", left_path, left_surface), ("R", right_path, right_surface)):
-                if surface is None:
-                    continue
-                name = f"{family}_{side}{level:02d}"
-                if side == "R" and "L" in meshed:
-                    t_m = time.perf_counter()
-                    dist = mirror_distance(left_surface, surface)
-                    if dist <= symmetry_tolerance:
-                        part = mirror_part(meshed["L"][0], name)
-                        if dist < 1e-9:
-                            # An exact mirror image (the parametric build's): element quality, distances
-                            # and volumes do not change under reflection, so the left rows hold.
-                            q, f = ({**row, "part": name} for row in meshed["L"][1:])
-                        else:
-                            q, f = _measure(name, part, surface, limits)
-                        key = f"{family}: mirror + measure right side"
-                        timings[key] = timings.get(key, 0.0) + time.perf_counter() - t_m
-                        meshed["R"] = (part, q, f)
-                        symmetry_log.append((name, "mirrored from left", dist))
-                        log.info("%s: mirrored from the left side (mirror distance %.3f mm)", name, dist)
-                        continue
-                    symmetry_log.append((name, "meshed on its own", dist))
-                    log.info("%s: meshed on its own (mirror distance %.3f mm > %.3f mm)", name, dist,
-                             symmetry_tolerance)
-                start = None
+    # The left and right parts of a rib level are meshed by one job; jobs run on ``threads``
+    # worker processes (the meshing is NumPy and trimesh code, one core per process).
+    # Forked, not spawned: a spawned worker re-imports the calling script, and Snakemake's is
+    # the rule itself. Nothing in this process has started threads or ray scenes yet.
+    pool = None
+    if threads > 1:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        pool = ProcessPoolExecutor(max_workers=int(threads), mp_context=multiprocessing.get_context("fork"))
+    try:
+        for family, files, opt in (("rib", present, rib_opt),
+                                   ("cartilage", {(s, n): surface_dir / f"cartilage_{s}{n:02d}.stl"
+                                                  for s in SIDES for n in RIB_LEVELS}, cart_opt)):
+            t0 = time.perf_counter()
+            jobs = []
+            for level in RIB_LEVELS:
+                paths = {side: files.get((side, level)) for side in SIDES}
+                starts = {}
                 if family == "cartilage":
-                    rib = next((p for k, n, p, m in parts if n == f"rib_{side}{level:02d}"), None)
-                    if rib is not None:
-                        start = rib.points[rib.point_station == rib.n_stations - 1].mean(0)
-                if family == "rib":
-                    part, q, f = mesh_to_limits(path, name, opt, n_around_max, start_towards=start,
-                                                surface=surface, **limits)
-                else:
-                    part, q, f = mesh_swept_surface(path, name, opt, start_towards=start, surface=surface,
-                                                    **limits)
-                part.info.setdefault("n_around", opt.n_around)
-                meshed[side] = (part, q, f)
-            for side, (part, q, f) in meshed.items():
-                if "mirrored_from" not in part.info:
-                    for k, v in part.info.get("timings_s", {}).items():
-                        timings[f"{family}: {k}"] = timings.get(f"{family}: {k}", 0.0) + v
-                parts.append((family, part.name, part, {"side": side, "level": level}))
-                rows.append({**q, **{k: v for k, v in f.items() if k != "part"}, "n_around": part.info["n_around"]})
-        timings[f"{family}: all"] = time.perf_counter() - t0
+                    # station 0 at the rib's sternal end
+                    for side in SIDES:
+                        rib = next((p for k, n, p, m in parts if n == f"rib_{side}{level:02d}"), None)
+                        if rib is not None:
+                            starts[side] = rib.points[rib.point_station == rib.n_stations - 1].mean(0)
+                args = (family, level, paths, opt, n_around_max, limits_for(family), symmetry_tolerance, starts)
+                jobs.append(pool.submit(_mesh_level, *args) if pool is not None else args)
+            for job in jobs:
+                level, meshed, level_symmetry, level_timings = (job.result() if pool is not None
+                                                                 else _mesh_level(*job))
+                for key, value in level_timings.items():
+                    timings[f"{family}: {key}"] = timings.get(f"{family}: {key}", 0.0) + value
+                for name, what, dist in level_symmetry:
+                    symmetry_log.append((name, what, dist))
+                    log.info("%s: %s (mirror distance %.3f mm; tolerance %.3f mm)", name, what, dist,
+                             symmetry_tolerance)
+                for side, (part, q, f) in meshed.items():
+                    if "mirrored_from" not in part.info:
+                        for n_tried, problem in part.info.get("n_around_missed", []):
+                            log.info("%s: %d nodes around miss a limit (%s)", part.name, n_tried, problem)
+                    parts.append((family, part.name, part, {"side": side, "level": level}))
+                    rows.append({**q, **{k: v for k, v in f.items() if k != "part"}, "n_around": part.info["n_around"]})
+            timings[f"{family}: all"] = time.perf_counter() - t0
+    finally:
+        if pool is not None:
+            pool.shutdown(cancel_futures=True)
     t0 = time.perf_counter()
     for n in range(1, 13):
         path = surface_dir / f"vertebra_T{n:02d}.stl"
@@ -275,11 +268,12 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
     t0 = time.perf_counter()
     sternum_path = surface_dir / "sternum.stl"
     if sternum and sternum_path.is_file():
-        # The sternal plate's rounded-rectangle sections: at the ribs' settings its corners' short
-        # edges break the aspect-ratio limit (99th percentile 4.2).
+        # The sternal plate's rounded-rectangle sections, 55 x 14 mm at the manubrium: a one-row
+        # central block (the ribs' bulge of 0.85 or more rows of elongated cells) breaks the
+        # aspect-ratio limit (99th percentile 4.2-6); square cells with straighter sides keep it.
         st_opt = SweepOptions(element_length=sternum_element_length, n_around=sternum_n_around, n_through=1,
                               axis_spacing=axis_spacing, axis="principal", axis_smoothing=6.0, min_elongation=2.0,
-                              **{**square_core, "ring_fraction": sternum_ring_fraction})
+                              **{**shape, **STERNUM_SECTIONS, "ring_fraction": sternum_ring_fraction})
         part, q, f = mesh_swept_surface(sternum_path, "sternum", st_opt, start_towards=np.array([0.0, 0.0, 1e4]),
                                         **limits_for("sternum"))
         parts.append(("sternum", "sternum", part, {"side": None, "level": None}))
@@ -296,6 +290,47 @@ def mesh_ribcage(surface_dir: str | Path, out_dir: str | Path, element_length: f
     timings["total"] = time.perf_counter() - t_all
     write_csv(out_dir / "timings.csv", pd.DataFrame({"stage": list(timings), "seconds": list(timings.values())}).round(3))
     return quality
+
+
+def _mesh_level(family: str, level: int, paths: dict, options: SweepOptions, n_around_max: int | None,
+                limits: dict, symmetry_tolerance: float, starts: dict):
+    """Mesh the left and right parts of one rib level of ``family`` (rib or cartilage): the left
+    part to the limits (:func:`~ribwork.meshing.rib.mesh_to_limits`), the right one mirrored from
+    it when its surface is the left one's mirror image within ``symmetry_tolerance`` (mm), else
+    meshed on its own. Returns ``(level, {side: (part, quality row, fidelity row)},
+    [(name, what was done, mirror distance)], {stage: seconds})``."""
+    timings: dict[str, float] = {}
+    t_load = time.perf_counter()
+    surfaces = {side: load_surface(path) for side, path in paths.items() if path is not None and path.is_file()}
+    timings["read + check surfaces"] = time.perf_counter() - t_load
+    meshed, symmetry = {}, []
+    for side in SIDES:
+        if side not in surfaces:
+            continue
+        name = f"{family}_{side}{level:02d}"
+        if side == "R" and "L" in meshed:
+            t_m = time.perf_counter()
+            dist = mirror_distance(surfaces["L"], surfaces["R"])
+            if dist <= symmetry_tolerance:
+                part = mirror_part(meshed["L"][0], name)
+                if dist < 1e-9:
+                    # An exact mirror image (the parametric build's): element quality, distances
+                    # and volumes do not change under reflection, so the left rows hold.
+                    q, f = ({**row, "part": name} for row in meshed["L"][1:])
+                else:
+                    q, f = _measure(name, part, surfaces["R"], limits)
+                timings["mirror + measure right side"] = timings.get("mirror + measure right side", 0.0) + \
+                    time.perf_counter() - t_m
+                meshed["R"] = (part, q, f)
+                symmetry.append((name, "mirrored from left", dist))
+                continue
+            symmetry.append((name, "meshed on its own", dist))
+        part, q, f = mesh_to_limits(paths[side], name, options, n_around_max, start_towards=starts.get(side),
+                                    surface=surfaces[side], **limits)
+        for key, value in part.info.get("timings_s", {}).items():
+            timings[key] = timings.get(key, 0.0) + value
+        meshed[side] = (part, q, f)
+    return level, meshed, symmetry, timings
 
 
 def _thresholds(limits: dict | None):

@@ -15,8 +15,17 @@ def mirror_distance(left, right, n_samples: int = 2000) -> float:
     one, both ways, on up to ``n_samples`` vertices of each (trimesh surfaces)."""
     import trimesh
 
+    reflected = np.asarray(left.vertices) * np.array([-1.0, 1.0, 1.0])
+    right_vertices = np.asarray(right.vertices)
+    if reflected.shape == right_vertices.shape:
+        # Same vertices (the parametric build's exact mirror images): every vertex of one surface is
+        # a vertex of the other, so the distance below is 0 without the closest-point queries.
+        a = reflected[np.lexsort(reflected.T)]
+        b = right_vertices[np.lexsort(right_vertices.T)]
+        if np.array_equal(a, b):
+            return 0.0
     mirrored = left.copy()
-    mirrored.vertices = mirrored.vertices * np.array([-1.0, 1.0, 1.0])
+    mirrored.vertices = reflected
     mirrored.invert()
     worst = 0.0
     for a, b in ((right, mirrored), (mirrored, right)):
