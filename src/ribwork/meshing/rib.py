@@ -119,6 +119,10 @@ def mesh_swept_surface(path: str | Path, name: str, options: SweepOptions = Swee
     f = fidelity_row(name, part.points, part.quads, mesh)
     clock["fidelity"] = time.perf_counter() - t0
     part.info["timings_s"] = clock
+    if prepared is not None:  # every attempt's stages, also of those that miss a limit below
+        spent = prepared.setdefault("timings_s", {})
+        for key, seconds in clock.items():
+            spent[key] = spent.get(key, 0.0) + seconds
     if quality_limits is not None:
         check_quality(name, part.points, part.hexes, part.quads, quality_limits)
     if fidelity_limits is not None:
@@ -138,7 +142,8 @@ def mesh_to_limits(path: str | Path, name: str, options: SweepOptions, n_around_
     A flat rib with sharp margins needs more nodes around than a rounder one to follow its surface
     within 0.05 mm; meshing each rib with what it needs keeps the model near the paper's element
     count. ``part.info["n_around"]`` records the count used, ``part.info["n_around_missed"]`` the
-    counts tried before it and the limit each missed.
+    counts tried before it and the limit each missed, ``part.info["timings_s"]`` the seconds per
+    stage of all attempts.
     """
     import logging
     from dataclasses import replace
@@ -162,4 +167,5 @@ def mesh_to_limits(path: str | Path, name: str, options: SweepOptions, n_around_
             n += 2
     part.info["n_around"] = n
     part.info["n_around_missed"] = missed
+    part.info["timings_s"] = prepared["timings_s"]  # summed over the attempts
     return part, q, f
