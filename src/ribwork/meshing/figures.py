@@ -213,7 +213,7 @@ def plot_fidelity(quality_csv: Path, out_png: Path) -> None:
             ax.axvline(limit, color="k", ls="--", lw=1)
         ax.set_xlabel(title)
     axes[0].set_yticks(y, labels, fontsize=5)
-    axes[0].legend(fontsize=6, loc="lower right")
+    axes[1].legend(fontsize=6, loc="lower right")  # the largest distances leave room there
     fig.tight_layout()
     with atomic_path(out_png) as tmp:
         fig.savefig(tmp)
