@@ -24,7 +24,7 @@ REPO = Path(__file__).resolve().parents[1]
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("surface_dir", nargs="?", default=str(REPO / "results" / "surfaces"))
-    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--threads", type=int, default=2, help="worker processes meshing the rib levels (1: none)")
     ap.add_argument("--config", default=str(REPO / "workflow" / "config" / "default.yaml"))
     args = ap.parse_args()
     from ribwork.config import load_config
@@ -51,7 +51,7 @@ def main() -> None:
         counts = pd.read_csv(out / "element_counts.csv")
     print(timings.to_string(index=False))
     print(counts[counts["kind"] == "model"].to_string(index=False))
-    print(f"wall time of mesh_ribcage: {wall:.1f} s ({args.threads} threads)")
+    print(f"wall time of mesh_ribcage: {wall:.1f} s ({args.threads} worker processes for the ribs and cartilages)")
 
 
 if __name__ == "__main__":
