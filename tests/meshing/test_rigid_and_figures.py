@@ -15,9 +15,12 @@ def test_voxel_vertebra_fills_the_surface():
     body = trimesh.creation.cylinder(radius=20.0, height=24.0, sections=96)
     part = voxel_part(body, "vertebra_T05", pitch=2.0)
     assert np.allclose(hex_quality(part.points, part.hexes)["scaled_jacobian"], 1.0)
-    # Cubes whose centres lie inside: the volume error is a surface effect, within a few % at
-    # pitch / radius = 0.1.
-    assert abs(enclosed_volume(part.points, part.quads) / body.volume - 1.0) < 0.05
+    # As many cubes as the volume holds, the most inside first: the rigid body's volume (mass) is
+    # the surface's within half a cube, its centroid within half a pitch (cubes whose centres lie
+    # inside: 4-7 % off on the stand-in vertebrae at 4 mm).
+    half_cube = 0.5 * 2.0 ** 3 / body.volume
+    assert abs(enclosed_volume(part.points, part.quads) / body.volume - 1.0) <= half_cube
+    assert np.linalg.norm(part.points[part.hexes].mean(axis=(0, 1)) - body.center_mass) < 1.0
     # The outer faces point outwards and close the part (every edge shared by two faces).
     edges = np.sort(np.stack([part.quads, np.roll(part.quads, -1, axis=1)], -1).reshape(-1, 2), axis=1)
     _, counts = np.unique(edges, axis=0, return_counts=True)

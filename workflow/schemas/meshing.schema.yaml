@@ -115,7 +115,8 @@ properties:
     default: 4.0
     description: >
       Cube size (mm) of the rigid vertebrae T1-T12 (*MAT_20 in the paper): hexahedra on a lattice
-      shared by all vertebrae, every cube whose centre lies inside the vertebra's surface.
+      shared by all vertebrae, the cubes most inside the vertebra's surface, as many as its volume
+      holds (the rigid body's volume and mass are the surface's within half a cube).
   discs:
     type: boolean
     default: true
