@@ -28,7 +28,7 @@ meshing:                   # multi-block hex mesh (issue 3), mm
   n_around: 16             # each rib: the fewest nodes around, 16 to n_around_max, that meet
   n_around_max: 20         # the quality and fidelity limits (18 on ribs 1, 7 and 8)
   n_through: 1
-  cartilage_n_around: 16   # each cartilage likewise, 16 to n_around_max (18 on 6-10, 20 on 1-5)
+  cartilage_n_around: 16   # each cartilage likewise, 16 to n_around_max (18 on 5-10, 20 on 1-4)
   cartilage_max_core_aspect: 5.0   # one row of central cells on cartilages 1 and 5-12
   cartilage_max_sag_along: 0.03    # closer stations where the cartilages bend
   cartilage_element_length: 3.0   # cartilages 1-12 keep every quality limit; ~2,400 fewer hexahedra

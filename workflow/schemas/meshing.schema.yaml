@@ -48,8 +48,8 @@ properties:
     description: >
       Nodes around each costal cartilage cross-section (even), the fewest a cartilage is meshed
       with: like the ribs, each takes the fewest from this up to n_around_max whose mesh meets
-      the enforced limits. On the stand-in ribcage cartilages 11-12 take 16, 6-10 take 18 and
-      1-5 (sharper rib-end blends) 20.
+      the enforced limits. On the stand-in ribcage cartilages 11-12 take 16, 5-10 take 18 and
+      1-4 (sharper rib-end blends) 20.
   cartilage_max_core_aspect:
     type: [number, "null"]
     minimum: 1
