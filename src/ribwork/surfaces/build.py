@@ -140,9 +140,10 @@ def _cartilage_part(tables: GeometryTables, rib: PlacedRib, end_frame, triangle_
     height = h0 + (r["cartilage_height"] - h0) * blend
     k = around(float(ellipse_perimeter(r["cartilage_width"], r["cartilage_height"])), triangle_size, minimum=10)
     if chord_tolerance is not None:
-        # the sharpest section is the rib's end one (the blend's start) or the cartilage's own
-        k = max(k, max(around_for_chord(float(w), float(h), triangle_size, chord_tolerance)
-                       for w, h in ((width[0], height[0]), (width[-1], height[-1]))))
+        # the sharpest section is the rib's end one (the blend's start) or the cartilage's own (whose
+        # count is at least the one above)
+        k = max(around_for_chord(float(w), float(h), triangle_size, chord_tolerance, minimum=10)
+                for w, h in ((width[0], height[0]), (width[-1], height[-1])))
     rings = xs.section_rings(centres, n, b, width, height, k)
     return loft(rings)
 
@@ -154,9 +155,9 @@ def _sternum_part(sternum: Sternum, triangle_size: float, chord_tolerance: float
     n = np.tile([1.0, 0.0, 0.0], (m, 1))
     b = np.tile(sternum.anterior, (m, 1))
     k = around(2.0 * (sternum.widths.max() + sternum.thicknesses.max()), triangle_size, minimum=16)
-    if chord_tolerance is not None:
-        k = max(k, around_for_chord(float(sternum.widths.max()), float(sternum.thicknesses.max()), triangle_size,
-                                    chord_tolerance, exponent=4.0))
+    if chord_tolerance is not None:  # its count without the tolerance is the one above
+        k = around_for_chord(float(sternum.widths.max()), float(sternum.thicknesses.max()), triangle_size,
+                             chord_tolerance, exponent=4.0, minimum=16)
     rings = xs.section_rings(centres, n, b, sternum.width(d), sternum.thickness(d), k, exponent=4.0)
     return loft(rings)
 
