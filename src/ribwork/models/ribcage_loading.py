@@ -255,6 +255,9 @@ def build_ribcage_loading(model_deck, sites_csv, rib_vtus, site, loading_deck, s
                                                     "endeng": 0.0, "endmas": 1.0e8}))
     for keyword in ("DATABASE_GLSTAT", "DATABASE_RBDOUT", "DATABASE_NODOUT"):
         m.entries.append(Record(keyword, {"dt": loading.output_interval}))
+    # a hair under the interval, so that the last state falls inside the run and is the ribcage at full load
+    m.entries.append(Record("DATABASE_BINARY_D3PLOT",
+                            {"dt": (1.0 - 1e-6) * motion["run_end_time"] / loading.snapshots}))
     n, p = found["normal"], found["point"]
     text = deck_text(m).replace("*KEYWORD\n", f"*KEYWORD\n$ ribwork whole-ribcage point loading at {site} "
                                 "(ribwork.models.ribcage_loading), body axes: x right, y anterior, z superior\n"

@@ -15,6 +15,7 @@ from it.
 * ``coupling.csv``: the coupling pattern: per landmark (each rib's anterior end, the sternum at each cartilage
   level, the site) its displacement at the last sample, its magnitude, its part along the loading direction (-n,
   positive into the chest) and that part over the plate's travel;
+* ``run/d3plot_*.vtu`` (and ``d3plot.pvd``): the deformed ribcage at ``snapshots`` states, the last at full load;
 * ``added_mass.csv``: per deformable part its mass and the mass the time-step scaling added (the summary gives the
   ribs' share: the issue's limit is 5 % of the ribs' mass).
 
@@ -145,7 +146,7 @@ def run_ribcage_loading(loading_deck, site_csv, curve_csv, energies_csv, summary
     error = None
     start, cpu = time.perf_counter(), time.process_time()
     try:
-        result = sim.run(run_dir, progress=False, vtu=False)
+        result = sim.run(run_dir, progress=False)
     except SimulationError as exc:
         error = exc
         result = sim.summary

@@ -231,6 +231,7 @@ class RibcageLoadingSettings:
     tssfac: float = 0.9  # *CONTROL_TIMESTEP TSSFAC
     mass_scaling_dt: float = 5.0e-4  # ms (DT2MS = -value; 0 = none)
     output_interval: float = 0.05  # ms between force, energy, rigid-body and landmark samples
+    snapshots: int = 4  # deformed-shape states over the run (the figure draws the last: the ribcage at full load)
     fit_low: float = 0.2  # the stiffness is the least-squares slope of force on travel between these fractions
     fit_high: float = 0.8  # of the largest travel reached (the linear part; stated in the summary)
     energy_tolerance: float = 0.02  # largest |energy balance error| (fraction of the external work) of a passed run
@@ -250,9 +251,9 @@ class RibcageLoadingSettings:
         if not 0 < self.depth_fraction < 1 or not 0 < self.tssfac <= 1 or not 0 <= self.fit_low < self.fit_high <= 1:
             raise RibworkInputError(f"{where}: ribcage_loading: 'depth_fraction' must lie in (0, 1), 'tssfac' in "
                                     "(0, 1] and 0 <= 'fit_low' < 'fit_high' <= 1")
-        if self.plate_gap < 0 or self.mass_scaling_dt < 0 or self.end_time < 0:
+        if self.plate_gap < 0 or self.mass_scaling_dt < 0 or self.end_time < 0 or self.snapshots < 1:
             raise RibworkInputError(f"{where}: ribcage_loading: 'plate_gap', 'mass_scaling_dt' and 'end_time' must be "
-                                    ">= 0")
+                                    ">= 0 and 'snapshots' >= 1")
 
 
 @dataclass(frozen=True)

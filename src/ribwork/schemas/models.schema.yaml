@@ -493,6 +493,11 @@ properties:
         type: number
         default: 0.05
         description: "ms between force, energy, rigid-body and landmark samples."
+      snapshots:
+        type: integer
+        minimum: 1
+        default: 4
+        description: "Deformed-shape states over the run (VTU and d3plot); the last is the ribcage at full load."
       fit_low:
         type: number
         default: 0.2
