@@ -58,6 +58,9 @@ def test_quick_calibration_and_scaling_check_records(quick_run):
     check = pd.read_csv(results / "scaling_check.csv").iloc[0]
     assert check["check_velocity_mm_per_ms"] == pytest.approx(0.5 * check["reference_velocity_mm_per_ms"])
     assert np.isfinite(check["max_force_difference_fraction"])
+    assert 0.0 < check["max_difference_at_mm"] <= check["compared_to_mm"] + 1e-9
+    short = check["max_difference_short_of_last_mm_fraction"]
+    assert np.isnan(short) if check["compared_to_mm"] <= 1.0 else short <= check["max_force_difference_fraction"]
     stiffness = pd.read_csv(results / "stiffness.csv")
     assert set(stiffness["level"]) == {2, 4} and (stiffness["beam_N_per_mm"] > 0).all()
 

@@ -129,13 +129,24 @@ def test_quick_study_table_and_quasi_static_evidence(quick_run):
     quick = ModelSettings.from_config(load_config(quick_run / "workflow" / "config" / "quick.yaml")["models"])
     assert curve["displacement_mm"].iloc[-1] == pytest.approx(quick.rib_ring.displacement, abs=0.05)
     assert bool(base["stable"]) and bool(base["balanced"])
-    # the quasi-static evidence, recomputed from the energies: kinetic / internal energy after the ramp, and the
-    # final force of the run at half the time scale against the baseline's
+    # the quasi-static evidence, recomputed from the energies: kinetic / internal energy after the ramp, the
+    # travel from which it stays under the limit against the final force's window, and the final force of the run
+    # at half the time scale against the baseline's
     energies = pd.read_csv(study / "level_03" / "baseline" / "energies.csv")
     ramp = quick.rib_ring.ramp_fraction * base["end_time_ms"]
     after = energies[(energies["time"] >= ramp) & (energies["internal"] > 0)]
     assert base["max_kinetic_over_internal"] == pytest.approx((after["kinetic"] / after["internal"]).max())
-    assert bool(base["quasi_static"]) == (base["max_kinetic_over_internal"] <= base["kinetic_limit"])
+    ratio = energies["kinetic"] / energies["internal"].where(energies["internal"] > 0)
+    above = ~(ratio < base["kinetic_limit"])  # no internal energy yet counts as above
+    settled = ~above[::-1].cummax()[::-1]  # under the limit from this sample to the end
+    if np.isfinite(base["quasi_static_from_mm"]):
+        first = energies.loc[settled, "time"].min()
+        assert base["quasi_static_from_mm"] == pytest.approx(np.interp(first, curve["time_ms"],
+                                                                       curve["displacement_mm"]))
+    else:
+        assert not settled.iloc[-1]
+    read_from = curve["displacement_mm"].iloc[-1] - quick.rib_ring.final_window
+    assert bool(base["quasi_static"]) == bool(base["quasi_static_from_mm"] <= read_from + 0.05)
     check = pd.read_csv(study / "rate_check.csv").set_index("case")
     half = pd.read_csv(study / "level_03" / "half_rate" / "summary.csv").iloc[0]
     assert half["end_time_ms"] == pytest.approx(2 * base["end_time_ms"])
@@ -160,6 +171,7 @@ def test_study_table_and_findings_against_the_paper(tmp_path):
                        "end_time_ms": 11.0, "final_force_kN": force, "final_displacement_mm": 22.0, "cycles": 10,
                        "cpu_seconds": 100.0, "wall_seconds": 120.0, "threads": 1, "max_kinetic_over_internal": 0.01,
                        "final_kinetic_over_internal": 0.01, "max_balance_error": 0.001, "quasi_static": True,
+                       "quasi_static_from_mm": 5.0,
                        "failed": failed, "status": "normal termination"}]).to_csv(folder / "summary.csv", index=False)
         return folder / "summary.csv"
 
@@ -204,15 +216,19 @@ def test_the_study_says_when_its_runs_are_not_quasi_static():
     from ribwork.models.rib_ring_report import quasi_static_verdict
 
     # measured: the default mesh at time scale 10 (kinetic 1.44 x internal at the end, the half rate -48 %) and the
-    # quick mesh at the test's speed (0.5 % at the end, no half-rate run)
-    scaled = {"final_kinetic_over_internal": 1.44}
+    # quick mesh at the test's speed (under 5 % from 10.6 mm of the 22, no half-rate run)
+    scaled = {"quasi_static": False, "quasi_static_from_mm": float("nan")}
     halved = pd.DataFrame({"within_tolerance": [True, False]})
     ok, verdict = quasi_static_verdict(scaled, halved, 0.05)
-    assert not ok and "not quasi-static" in verdict and "kinetic energy at the end and the half-rate check" in verdict
-    ok, verdict = quasi_static_verdict({"final_kinetic_over_internal": 0.01}, halved, 0.05)
-    assert not ok and "the half-rate check fail" in verdict
-    ok, test_speed = quasi_static_verdict({"final_kinetic_over_internal": 0.0054}, pd.DataFrame(), 0.05)
+    assert not ok and "not quasi-static" in verdict and "above the limit at the end" in verdict
+    assert "and the half-rate check fail" in verdict
+    late = {"quasi_static": "False", "quasi_static_from_mm": 21.5}
+    ok, verdict = quasi_static_verdict(late, pd.DataFrame(), 0.05)
+    assert not ok and "only from 21.5 mm of travel on" in verdict
+    settled = {"quasi_static": True, "quasi_static_from_mm": 10.6}
+    ok, verdict = quasi_static_verdict(settled, halved, 0.05)
+    assert not ok and "(the half-rate check fail" in verdict
+    ok, test_speed = quasi_static_verdict(settled, pd.DataFrame(), 0.05)
     assert ok and "no half-rate check" in test_speed
-    both = quasi_static_verdict({"final_kinetic_over_internal": 0.0054},
-                                pd.DataFrame({"within_tolerance": [True, True]}), 0.05)
+    both = quasi_static_verdict(settled, pd.DataFrame({"within_tolerance": [True, True]}), 0.05)
     assert both == (True, "- The study's runs pass the quasi-static checks.")

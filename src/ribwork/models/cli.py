@@ -101,8 +101,9 @@ def _ribcage(args: argparse.Namespace) -> int:
     print(f"ribcage {args.site}: {row['status']}; F = {1000 * row['final_force_kN']:.2f} N at "
           f"{row['displacement_mm']:.2f} mm of {row['target_displacement_mm']:.2f} mm after {row['simulated_ms']:.4g} "
           f"ms, {row['cycles']} cycles, wall {row['wall_seconds']:.1f} s, stiffness "
-          f"{row['stiffness_N_per_mm']:.3g} N/mm ({row['fit_from_mm']:.2f}-{row['fit_to_mm']:.2f} mm), kinetic/"
-          f"internal after the ramp {100 * row['max_kinetic_over_internal']:.3g} %, energy balance error "
+          f"{row['stiffness_N_per_mm']:.3g} N/mm ({row['fit_from_mm']:.2f}-{row['fit_to_mm']:.2f} mm), kinetic "
+          f"under {100 * row['kinetic_limit']:g} % of internal energy from {row['quasi_static_from_mm']:.2f} mm of "
+          f"travel, energy balance error "
           f"{100 * row['max_balance_error']:.3g} %, {'passed' if passed else 'failed'}; files in {run_dir}")
     return 0 if passed else 1
 

@@ -70,6 +70,7 @@ def sensitivity_table(runs: dict[str, dict], parameters, factors) -> pd.DataFram
                          "ratio_to_baseline": ratio, "paper_ratio": paper,
                          "ratio_over_paper": ratio / paper if usable else math.nan,
                          "within_factor_1_5": within, "quasi_static": bool(run["quasi_static"]),
+                         "quasi_static_from_mm": float(run["quasi_static_from_mm"]),
                          "max_kinetic_over_internal": float(run["max_kinetic_over_internal"]),
                          "status": "failed: " + str(run["status"]) if _failed(run) else (
                              "baseline failed" if not base_ok else "passed")})
@@ -101,6 +102,8 @@ def rate_check(runs: dict[str, dict], tolerance: float) -> pd.DataFrame:
                          "final_force_kN": float(run["final_force_kN"]),
                          "max_kinetic_over_internal": float(run["max_kinetic_over_internal"]),
                          "final_kinetic_over_internal": float(run["final_kinetic_over_internal"]),
+                         "quasi_static_from_mm": float(run["quasi_static_from_mm"]),
+                         "quasi_static": str(run["quasi_static"]).lower() == "true",
                          "max_balance_error": float(run["max_balance_error"]),
                          "wall_seconds": float(run["wall_seconds"]), "cpu_seconds": float(run["cpu_seconds"]),
                          "failed": _failed(run)})
@@ -114,21 +117,26 @@ def rate_check(runs: dict[str, dict], tolerance: float) -> pd.DataFrame:
 
 def quasi_static_verdict(baseline: dict, check: pd.DataFrame, kinetic_limit: float) -> tuple[bool, str]:
     """The chapter's first line on the study: whether its runs are quasi-static where the final force is read (the
-    baseline's kinetic energy under ``kinetic_limit`` of its internal energy at the end of the travel, and the
-    half-rate check within its tolerance where it was run), and if not, that the ratios are those of these runs and
-    no comparison with the paper's. (Early in the travel the internal energy is near zero, so the ratio's largest
-    value after the ramp says little about the final force.)"""
-    kinetic_ok = float(baseline["final_kinetic_over_internal"]) <= kinetic_limit
+    baseline's kinetic energy stays under ``kinetic_limit`` of its internal energy from before the final window on:
+    its ``quasi_static``, :mod:`ribwork.models.quasi_static`; and the half-rate check within its tolerance where it
+    was run), and if not, that the ratios are those of these runs and no comparison with the paper's."""
+    kinetic_ok = str(baseline["quasi_static"]).lower() == "true"
     rate_ok = bool(check["within_tolerance"].iloc[1]) if "within_tolerance" in check else None
     if kinetic_ok and rate_ok is not False:
         return True, ("- The study's runs pass the quasi-static checks"
                       + ("" if rate_ok else " of the kinetic energy (no half-rate check was run)") + ".")
-    failed = [name for name, ok in (("the kinetic energy at the end", kinetic_ok), ("the half-rate check", rate_ok))
-              if ok is False]
+    failed = [name for name, ok in ((f"the kinetic energy (under {100 * kinetic_limit:g} % of the internal energy "
+                                     "only from " + _from_mm(baseline) + ")", kinetic_ok),
+                                    ("the half-rate check", rate_ok)) if ok is False]
     return False, (f"- **The study's runs are not quasi-static** ({' and '.join(failed)} fail, below): their forces "
                    "are those of the ring moving and bouncing at this time scale, so the ratios below are no "
                    "comparison with the paper's; run the ring at the test's speed "
                    "(workflow/config/rib_ring_test_speed.yaml).")
+
+
+def _from_mm(run: dict) -> str:
+    since = float(run["quasi_static_from_mm"])
+    return f"{since:.1f} mm of travel on" if np.isfinite(since) else "no travel: it is above the limit at the end"
 
 
 def _effect(value: float) -> str:
@@ -234,9 +242,10 @@ def rib_ring_study(summaries, curves, sensitivity_csv, rate_check_csv, figure7_p
              f"{float(base['end_time_ms']):.3g} ms "
              f"(time scale {float(base['time_scale']):g}), {int(base['cycles'])} cycles, "
              f"{float(base['cpu_seconds']):.0f} s CPU ({float(base['wall_seconds']):.0f} s wall) on "
-             f"{int(base['threads'])} thread(s); kinetic / internal energy "
-             f"after the ramp at most {100 * float(base['max_kinetic_over_internal']):.3g} % "
-             f"(limit {100 * ring.kinetic_limit:g} %), energy balance error at most "
+             f"{int(base['threads'])} thread(s); kinetic energy under {100 * ring.kinetic_limit:g} % of the "
+             f"internal energy from {_from_mm(base)} (the final force is read over the last "
+             f"{ring.final_window:g} mm; at the end {100 * float(base['final_kinetic_over_internal']):.2g} %, at "
+             f"most {100 * float(base['max_kinetic_over_internal']):.3g} % after the ramp), energy balance error at most "
              f"{100 * float(base['max_balance_error']):.2g} %.",
              verdict,
              f"- Ratios within a factor {RATIO_FACTOR:g} of the paper's: **{within} of {len(table)}**."]

@@ -6,10 +6,12 @@
   largest external work) and kinetic / internal energy;
 * ``summary.csv``: one row: cycles, wall and CPU time, the final force (the mean resultant over the last
   ``final_window`` mm of the travel: the penalty contact's force chatters from sample to sample), the largest
-  balance error, the largest kinetic / internal energy after the ramp (the quasi-static evidence), whether the
-  run passed (stable, energy balance within ``energy_tolerance``); a run that goes unstable or misses the
-  balance is written with ``failed`` true (its status names what the solver reported or the balance it
-  missed), not raised, so the study marks it instead of using it;
+  balance error, the kinetic / internal energy (its largest after the ramp, and the travel from which it stays
+  under ``kinetic_limit``: the run is quasi-static when that comes before the final window; see
+  :mod:`ribwork.models.quasi_static`), whether the run passed (stable, energy balance within
+  ``energy_tolerance``); a run that goes unstable or misses the balance is written with ``failed`` true (its
+  status names what the solver reported or the balance it missed), not raised, so the study marks it instead of
+  using it;
 * ``shapes.png``: the deformed ring at the states nearest 0, half and all of the travel, seen from above and
   from the side (the solver's VTU states, ``snapshots`` of them over the run).
 
@@ -28,6 +30,7 @@ import pandas as pd
 from ribwork.atomic import atomic_path, write_csv
 from ribwork.errors import SimulationError
 from ribwork.models.rib_ring import LOADER_PIDS, loader_motion, parse_case
+from ribwork.models.quasi_static import kinetic_evidence, quasi_static_where_read
 from ribwork.models.settings import ModelSettings
 from ribwork.models.smoke import energy_balance
 
@@ -45,12 +48,6 @@ def loader_curve(rbdout: pd.DataFrame) -> pd.DataFrame:
                          "displacement_mm": -plates[0]["y_disp"].to_numpy(float)[:n],
                          "force_kN": np.linalg.norm(force, axis=1), "force_x_kN": force[:, 0],
                          "force_y_kN": force[:, 1], "force_z_kN": force[:, 2]})
-
-
-def quasi_static_evidence(energies: pd.DataFrame, ramp_time: float) -> float:
-    """Largest kinetic / internal energy after the loader's ramp (NaN before any internal energy)."""
-    after = energies[(energies["time"] >= ramp_time) & (energies["internal"] > 0)]
-    return float((after["kinetic"] / after["internal"]).max()) if len(after) else math.nan
 
 
 def shapes_figure(run_dir, displacement: float, curve: pd.DataFrame, png, title: str) -> list[float]:
@@ -136,11 +133,12 @@ def run_rib_ring(ring_deck, level, case, curve_csv, energies_csv, summary_csv, s
         energies["internal"] > 0, energies["internal"], 1.0), np.nan)
     write_csv(energies_csv, energies)
     worst = float(np.max(np.abs(energies["balance_error"]))) if len(energies) else math.nan
-    kinetic = quasi_static_evidence(energies, motion["ramp_time"])
+    last = curve["displacement_mm"] >= curve["displacement_mm"].iloc[-1] - ring.final_window
+    kinetic = kinetic_evidence(energies["time"], energies["kinetic"], energies["internal"], curve["time_ms"],
+                               curve["displacement_mm"], motion["ramp_time"], ring.kinetic_limit)
     drawn = shapes_figure(out_dir / "run", ring.displacement, curve, shapes_png,
                           f"rib ring {int(level)}, {case.replace('_', ' ')}: deformed shape")
     balanced = bool(worst <= ring.energy_tolerance)
-    last = curve["displacement_mm"] >= curve["displacement_mm"].iloc[-1] - ring.final_window
     status = str(result.get("status", "")) if error is None else str(error)
     if error is None and not balanced:
         status = (f"energy balance error {100 * worst:.3g} % of the external work, past the tolerance "
@@ -154,10 +152,12 @@ def run_rib_ring(ring_deck, level, case, curve_csv, energies_csv, summary_csv, s
            "final_force_kN": float(curve.loc[last, "force_kN"].mean()), "final_window_mm": ring.final_window,
            "peak_force_kN": float(curve["force_kN"].max()),
            "max_balance_error": worst, "energy_tolerance": ring.energy_tolerance,
-           "max_kinetic_over_internal": kinetic, "final_kinetic_over_internal": float(
+           "max_kinetic_over_internal": kinetic["kinetic_ratio_max"], "final_kinetic_over_internal": float(
                energies["kinetic_over_internal"].iloc[-1]) if len(energies) else math.nan,
-           "kinetic_limit": ring.kinetic_limit,
-           "quasi_static": bool(kinetic <= ring.kinetic_limit), "balanced": balanced, "stable": error is None,
+           "kinetic_limit": ring.kinetic_limit, "quasi_static_from_mm": kinetic["quasi_static_from_mm"],
+           "quasi_static": quasi_static_where_read(kinetic["quasi_static_from_mm"],
+                                                   float(curve.loc[last, "displacement_mm"].min())),
+           "balanced": balanced, "stable": error is None,
            "failed": (error is not None) or not balanced, "shape_states_mm": " ".join(f"{d:.2f}" for d in drawn),
            "threads": threads, "status": status}
     write_csv(summary_csv, pd.DataFrame([row]))

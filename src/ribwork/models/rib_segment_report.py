@@ -368,9 +368,11 @@ def levels_markdown(table: pd.DataFrame, summaries, curves, corridors, stiffness
                    f"{100 * check['check_added_mass_fraction']:.2g} % instead of "
                    f"{100 * check['reference_added_mass_fraction']:.2g} % of the rib's): up to D = "
                    f"{check['compared_to_mm']:.1f} mm its force differs from the workflow's run by at most "
-                   f"{100 * check['max_force_difference_fraction']:.2g} % of the peak force "
+                   f"{100 * check['max_force_difference_fraction']:.2g} % of the peak force, at D = "
+                   f"{check['max_difference_at_mm']:.1f} mm "
                    f"({'within' if check['within_tolerance'] else 'outside'} the "
-                   f"{100 * check['tolerance']:.0f} % the protocol allows).")
+                   f"{100 * check['tolerance']:.0f} % the protocol allows); short of the last millimetre by at most "
+                   f"{100 * check['max_difference_short_of_last_mm_fraction']:.2g} %.")
     return "\n\n".join(out) + "\n"
 
 

@@ -30,6 +30,7 @@ from ribwork.atomic import write_csv
 from ribwork.errors import RibworkInputError, SimulationError
 from ribwork.models.rib_segment import (ANTERIOR_BRACKET_PID, BRACKET_MATERIAL, POSTERIOR_BRACKET_PID,
                                         end_to_end_change, run_end_time)
+from ribwork.models.quasi_static import kinetic_evidence
 from ribwork.models.settings import ModelSettings
 from ribwork.models.smoke import energy_balance
 
@@ -102,26 +103,11 @@ def specimen_kinetic(energies: pd.DataFrame, rb: pd.DataFrame, seg) -> np.ndarra
 
 
 def quasi_static_evidence(energies: pd.DataFrame, curve: pd.DataFrame, ramp_time: float) -> dict:
-    """How quasi-static a run was: the specimen's kinetic / internal energy after the ramp (largest, and at the
-    end) and the end-to-end displacement from which it stays under ``KINETIC_LIMIT``. At a constant bracket speed
-    the rib's own translation keeps that ratio near m / (k t^2) (m its mass, k its stiffness): it falls with time
-    whatever the speed, so the early millimetres of every run exceed the limit, without an inertial force (the
-    velocity is constant); the halved-scaling rerun is the evidence for the force."""
-    after = energies[energies["time"] >= ramp_time]
-    internal = after["internal"].to_numpy(float)
-    ratio = np.where(internal > 0, after["specimen_kinetic"].to_numpy(float) / np.maximum(internal, 1e-300), np.inf)
-    above = np.flatnonzero(ratio >= KINETIC_LIMIT)
-    if len(after) == 0:
-        return {"kinetic_ratio_max": np.nan, "kinetic_ratio_end": np.nan, "quasi_static_from_mm": np.nan}
-    if len(above) and above[-1] == len(after) - 1:
-        since = np.nan  # above the limit at the end: it never stays under it
-    else:
-        start_time = float(after["time"].iloc[above[-1] + 1]) if len(above) else float(after["time"].iloc[0])
-        since = float(np.interp(start_time, curve["time_ms"], curve["displacement_mm"]))
-    finite = ratio[np.isfinite(ratio)]
-    return {"kinetic_ratio_max": float(finite.max()) if finite.size else np.nan,
-            "kinetic_ratio_end": float(ratio[-1]) if np.isfinite(ratio[-1]) else np.nan,
-            "quasi_static_from_mm": since}
+    """How quasi-static a run was (:func:`ribwork.models.quasi_static.kinetic_evidence` on the specimen's kinetic
+    energy): the ratio after the ramp (largest, and at the end) and the end-to-end displacement from which it stays
+    under ``KINETIC_LIMIT``; the halved-scaling rerun is the evidence for the force."""
+    return kinetic_evidence(energies["time"], energies["specimen_kinetic"], energies["internal"], curve["time_ms"],
+                            curve["displacement_mm"], ramp_time, KINETIC_LIMIT)
 
 
 def postprocess(run_dir, frame: dict, model, coords: pd.DataFrame, seg, curve_csv, energies_csv,
@@ -239,9 +225,9 @@ def run_scaling_check(mesh_deck, parts_csv, thickness_deck, rib_coordinates_csv,
     ``scaling_check_level`` rebuilt and rerun with both scalings halved (half the bracket speed, the mass-scaling
     step / sqrt 2) up to D = ``scaling_check_displacement``, its force-displacement curve compared with the
     workflow's quasi-static run of that level (``reference_curve_csv`` and its ``reference_summary_csv``).
-    ``check_csv``: one row, the largest force
-    difference over D in [2 mm (or 10 % of a shorter reach), the check's end] as a fraction of the reference's largest force there, and whether
-    it is within 3 %."""
+    ``check_csv``: one row, the largest force difference over D in [2 mm (or 10 % of a shorter reach), the check's
+    end] as a fraction of the reference's largest force there, the D where it lies, the largest difference short of
+    the last millimetre, and whether the largest is within 3 %."""
     from ribwork.models.rib_segment import build_rib_segment
 
     settings = ModelSettings.from_config(settings)
@@ -261,13 +247,20 @@ def run_scaling_check(mesh_deck, parts_csv, thickness_deck, rib_coordinates_csv,
     f_ref = np.interp(grid, *_rising(reference))
     f_half = np.interp(grid, *_rising(half))
     peak = float(np.max(np.abs(f_ref))) if grid.size else np.nan
-    difference = float(np.max(np.abs(f_half - f_ref)) / peak) if grid.size and peak > 0 else np.nan
+    gap = np.abs(f_half - f_ref)
+    difference = float(gap.max() / peak) if grid.size and peak > 0 else np.nan
+    # where the largest difference lies, and the largest short of the last millimetre: the two curves can part
+    # where the rib begins to yield, right at the end of the compared travel
+    at = float(grid[int(np.argmax(gap))]) if grid.size else np.nan
+    short = grid <= reach - 1.0
+    before = float(gap[short].max() / peak) if short.any() and peak > 0 else np.nan
     reference_summary = pd.read_csv(reference_summary_csv).iloc[0]
     check = {"level": level, "compared_to_mm": reach, "reference_velocity_mm_per_ms": reference_summary[
         "velocity_mm_per_ms"], "check_velocity_mm_per_ms": row["velocity_mm_per_ms"],
         "reference_added_mass_fraction": reference_summary["added_mass_fraction"],
         "check_added_mass_fraction": row["added_mass_fraction"], "peak_force_kN": peak,
-        "max_force_difference_fraction": difference, "tolerance": SCALING_TOLERANCE,
+        "max_force_difference_fraction": difference, "max_difference_at_mm": at,
+        "max_difference_short_of_last_mm_fraction": before, "tolerance": SCALING_TOLERANCE,
         "within_tolerance": bool(difference <= SCALING_TOLERANCE) if np.isfinite(difference) else False,
         "check_failed": bool(row["failed"]), "reference_kinetic_ratio_end": reference_summary["kinetic_ratio_end"],
         "check_kinetic_ratio_end": row["kinetic_ratio_end"]}

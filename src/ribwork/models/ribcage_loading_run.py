@@ -9,15 +9,16 @@ from it.
   and the target, the force there (the mean over the samples within ``final_window`` of the last travel: the
   penalty contact's force chatters from sample to sample), the stiffness (N/mm: the least-squares slope of force on
   travel between ``fit_low`` and ``fit_high`` of the travel reached, the window stated in mm, with its r^2), the
-  largest balance error, the largest kinetic / internal energy after the ramp (the quasi-static evidence), the
-  added mass (kg and as a fraction of the model's mass: the lumped nodal masses before scaling), whether the run
+  largest balance error, the kinetic / internal energy (its largest after the ramp, and the travel from which it
+  stays under ``kinetic_limit``: the run is quasi-static when that comes before the stiffness window; see
+  :mod:`ribwork.models.quasi_static`), the added mass (kg and as a fraction of the model's mass: the lumped nodal masses before scaling), whether the run
   was stable, balanced, quasi-static and reached the target;
 * ``coupling.csv``: the coupling pattern: per landmark (each rib's anterior end, the sternum at each cartilage
   level, the site) its displacement at the last sample, its magnitude, its part along the loading direction (-n,
   positive into the chest) and that part over the plate's travel;
 * ``run/d3plot_*.vtu`` (and ``d3plot.pvd``): the deformed ribcage at ``snapshots`` states, the last at full load;
 * ``added_mass.csv``: per deformable part its mass and the mass the time-step scaling added (the summary gives the
-  ribs' share: the issue's limit is 5 % of the ribs' mass).
+  ribs' share: the study keeps it under 5 % of the ribs' mass).
 
 An unstable run writes these files up to its last sample and then raises the solver's error (which names the
 element, its part and the time).
@@ -36,7 +37,7 @@ import pandas as pd
 
 from ribwork.atomic import write_csv
 from ribwork.errors import RibworkInputError, SimulationError
-from ribwork.models.rib_ring_run import quasi_static_evidence
+from ribwork.models.quasi_static import kinetic_evidence, quasi_static_where_read
 from ribwork.models.ribcage_loading import PLATE_PID
 from ribwork.models.settings import ModelSettings
 from ribwork.models.smoke import energy_balance
@@ -165,7 +166,9 @@ def run_ribcage_loading(loading_deck, site_csv, curve_csv, energies_csv, summary
     write_csv(added_mass_csv, added)
     ribs = added[added["name"].str.fullmatch(r"rib_[LR]\d\d_(cortical|trabecular)")]
     worst = float(np.max(np.abs(energies["balance_error"]))) if len(energies) else math.nan
-    kinetic = quasi_static_evidence(energies, float(site["ramp_time_ms"]))
+    kinetic = kinetic_evidence(energies["time"], energies["kinetic"], energies["internal"], curve["time_ms"],
+                               curve["displacement_mm"], float(site["ramp_time_ms"]), loading.kinetic_limit)
+    stiffness = fit_stiffness(curve, loading.fit_low, loading.fit_high)
     simulated = float(result["time"])
     final = curve["displacement_mm"] >= (1.0 - FINAL_WINDOW) * reached
     target = float(site["target_displacement_mm"])
@@ -187,17 +190,18 @@ def run_ribcage_loading(loading_deck, site_csv, curve_csv, energies_csv, summary
            "final_force_kN": float(curve.loc[final, "force_kN"].mean()), "final_window_fraction": FINAL_WINDOW,
            "peak_force_kN": float(curve["force_kN"].max()),
            "largest_force_across_kN": float(curve["force_across_kN"].max()),
-           **fit_stiffness(curve, loading.fit_low, loading.fit_high),
+           **stiffness,
            "fit_rule": (f"least-squares slope of force on plate travel between {loading.fit_low:g} and "
                         f"{loading.fit_high:g} of the travel reached"),
            "internal_J": float(energies["internal"].iloc[-1]) if len(energies) else math.nan,
            "kinetic_J": float(energies["kinetic"].iloc[-1]) if len(energies) else math.nan,
            "external_work_J": float(energies["external_work"].iloc[-1]) if len(energies) else math.nan,
            "max_balance_error": worst, "energy_tolerance": loading.energy_tolerance,
-           "max_kinetic_over_internal": kinetic, "kinetic_limit": loading.kinetic_limit,
+           "max_kinetic_over_internal": kinetic["kinetic_ratio_max"], "kinetic_limit": loading.kinetic_limit,
+           "quasi_static_from_mm": kinetic["quasi_static_from_mm"],
            "final_kinetic_over_internal": float(energies["kinetic_over_internal"].iloc[-1]) if len(energies)
            else math.nan,
-           "quasi_static": bool(kinetic <= loading.kinetic_limit), "balanced": bool(worst <= loading.energy_tolerance),
+           "quasi_static": quasi_static_where_read(kinetic["quasi_static_from_mm"], stiffness["fit_from_mm"]), "balanced": bool(worst <= loading.energy_tolerance),
            "stable": error is None, "status": status}
     write_csv(summary_csv, pd.DataFrame([row]))
     log.info("ribcage loading run: %s", row)

@@ -162,7 +162,7 @@ class RibRingSettings:
     final_window: float = 1.0  # mm: the final force is the mean resultant over the last this much of the travel
     snapshots: int = 20  # deformed-shape states over the run (the pictures take those nearest 0, 1/2, 1 of the travel)
     energy_tolerance: float = 0.05  # largest |energy balance error| (fraction of the external work) of a passed run
-    kinetic_limit: float = 0.05  # largest kinetic / internal energy after the ramp of a quasi-static run
+    kinetic_limit: float = 0.05  # kinetic / internal energy a quasi-static run stays under where it is read
     rate_tolerance: float = 0.03  # largest |final force change| when the time scale is halved
     study_level: int = 3  # the level of the paper's one-at-a-time study
     levels: list[int] = field(default_factory=lambda: [3])  # rib levels whose baseline ring the workflow runs
@@ -235,7 +235,7 @@ class RibcageLoadingSettings:
     fit_low: float = 0.2  # the stiffness is the least-squares slope of force on travel between these fractions
     fit_high: float = 0.8  # of the largest travel reached (the linear part; stated in the summary)
     energy_tolerance: float = 0.02  # largest |energy balance error| (fraction of the external work) of a passed run
-    kinetic_limit: float = 0.05  # largest kinetic / internal energy after the ramp of a quasi-static run
+    kinetic_limit: float = 0.05  # kinetic / internal energy a quasi-static run stays under where it is read
     end_time: float = 0.0  # ms; > 0 stops the run there (short of the target travel), 0 = to the target
 
     def check(self, where: str = "configuration section 'models'") -> None:

@@ -14,6 +14,7 @@ import re
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from ribwork.atomic import write_text
@@ -362,7 +363,8 @@ def rib_ring_findings(sensitivity_csv: str, rate_check_csv: str, findings_md: st
     and the cost of one run."""
     table = _read_csv(sensitivity_csv, ["parameter", "factor", "ratio_to_baseline", "paper_ratio",
                                         "within_factor_1_5", "effect_log10", "paper_effect_log10", "status"])
-    check = _read_csv(rate_check_csv, ["case", "final_force_kN", "max_kinetic_over_internal", "cpu_seconds"])
+    check = _read_csv(rate_check_csv, ["case", "final_force_kN", "quasi_static", "quasi_static_from_mm",
+                                        "cpu_seconds"])
     within = int(table["within_factor_1_5"].astype(str).str.lower().eq("true").sum())
     effects = table.groupby("parameter", sort=False)[["effect_log10", "paper_effect_log10"]].first()
     order = list(effects["effect_log10"].sort_values(ascending=False, na_position="last").index)
@@ -386,16 +388,18 @@ def rib_ring_findings(sensitivity_csv: str, rate_check_csv: str, findings_md: st
                                 else "no value (failed run)", f"against the paper's {100 * paper:.3g} %",
                                 bool(r == r and 1 / 1.5 <= r / paper <= 1.5)))
     base = check[check["case"] == "baseline"].iloc[0]
-    kinetic = float(base["max_kinetic_over_internal"])
+    since = float(base["quasi_static_from_mm"])
+    settled = (f"kinetic under 5 % of internal energy from {since:.1f} mm of travel" if np.isfinite(since)
+               else "kinetic energy above 5 % of internal energy at the end of the travel")
+    kinetic_ok = str(base["quasi_static"]).lower() == "true"
     if "force_change_vs_baseline" in check and len(check) == 2:
         change = float(check["force_change_vs_baseline"].iloc[1])
-        findings.append(Finding("Quasi-static check", f"{100 * kinetic:.2g} % kinetic / internal energy after the "
-                                f"ramp, {100 * change:+.2g} % final force at half the time scale",
-                                "against the limits 5 % and ±3 %", bool(kinetic <= 0.05 and abs(change) <= 0.03)))
+        findings.append(Finding("Quasi-static check", f"{settled}, {100 * change:+.2g} % final force at half the "
+                                "time scale", "against: settled before the final force's window, and ±3 %",
+                                bool(kinetic_ok and abs(change) <= 0.03)))
     else:
-        findings.append(Finding("Kinetic / internal energy after the ramp", f"{100 * kinetic:.2g} %",
-                                "against the limit 5 % (no half-time-scale run in this configuration)",
-                                bool(kinetic <= 0.05)))
+        findings.append(Finding("Kinetic / internal energy", settled, "against: under 5 % before the final force's "
+                                "window (no half-time-scale run in this configuration)", kinetic_ok))
     findings.append(Finding("Cost of the baseline run", f"{float(base['cpu_seconds']):.0f} s CPU",
                             f"on one thread, against the target of {max_cpu_seconds:g} s",
                             bool(float(base["cpu_seconds"]) <= max_cpu_seconds)))

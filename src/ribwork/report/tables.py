@@ -10,6 +10,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from ribwork.atomic import write_csv
@@ -251,6 +252,11 @@ def solver_tables(cases_csv: str, throughput_csv: str, cases_out: str, throughpu
     }))
 
 
+def _settled(travel: pd.Series) -> pd.Series:
+    """The travel from which a run's kinetic energy stays under 5 % of its internal energy, as the tables say it."""
+    return travel.map(lambda mm: f"{mm:.1f}" if np.isfinite(mm) else "not by the end")
+
+
 def rib_ring_tables(sensitivity_csv: str, rate_check_csv: str, sensitivity_out: str, rate_check_out: str) -> None:
     """The rib-ring study as the chapter shows it: parameters in words, forces in N, ratios rounded."""
     table = pd.read_csv(sensitivity_csv)
@@ -260,15 +266,15 @@ def rib_ring_tables(sensitivity_csv: str, rate_check_csv: str, sensitivity_out: 
         "ratio to baseline": table["ratio_to_baseline"].round(3), "paper's ratio": table["paper_ratio"].round(3),
         "ours / paper's": table["ratio_over_paper"].round(2),
         "within ×1.5": _yes_no(table["within_factor_1_5"]),
-        "kinetic / internal (%)": (100 * table["max_kinetic_over_internal"]).round(2),
+        "kinetic under 5 % from (mm)": _settled(table["quasi_static_from_mm"]),
         "status": table["status"]}))
     check = pd.read_csv(rate_check_csv)
     out = pd.DataFrame({
         "case": check["case"].str.replace("_", " "), "time scale": check["time_scale"],
-        "22 mm reached at (ms)": check["end_time_ms"].round(2),
+        "travel's end reached at (ms)": check["end_time_ms"].round(2),
         "final force (N)": (1000 * check["final_force_kN"]).round(2),
-        "kinetic / internal, largest after the ramp (%)": (100 * check["max_kinetic_over_internal"]).round(1),
         "kinetic / internal at the end (%)": (100 * check["final_kinetic_over_internal"]).round(1),
+        "kinetic under 5 % from (mm)": _settled(check["quasi_static_from_mm"]),
         "energy balance error (%)": (100 * check["max_balance_error"]).round(2),
         "CPU (s)": check["cpu_seconds"].round(0)})
     if "force_change_vs_baseline" in check:

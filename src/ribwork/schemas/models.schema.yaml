@@ -297,7 +297,7 @@ properties:
       kinetic_limit:
         type: number
         default: 0.05
-        description: Largest kinetic / internal energy after the ramp of a run counted quasi-static.
+        description: Kinetic / internal energy under which a run must fall, and stay, before the final force's window to count as quasi-static.
       rate_tolerance:
         type: number
         default: 0.03
@@ -513,7 +513,7 @@ properties:
       kinetic_limit:
         type: number
         default: 0.05
-        description: "Largest kinetic / internal energy after the ramp of a quasi-static run."
+        description: "Kinetic / internal energy under which a run must fall, and stay, before the stiffness window to count as quasi-static."
       end_time:
         type: number
         default: 0.0
