@@ -7,8 +7,8 @@ import pytest
 from ribwork.cluster.benchmarks import Measurement
 from ribwork.cluster.jobs import PlannedJob
 from ribwork.errors import RibworkInputError
-from ribwork.report.study_time import (JobCost, critical_path, job_costs, project_wall_time, projection_table,
-                                       rule_table, stage_table)
+from ribwork.report.study_time import (JobCost, critical_path, job_costs, on_dedicated_cores, project_wall_time,
+                                       projection_table, rule_table, stage_table)
 
 
 def _cost(jobid, rule, wall, threads=1, deps=(), stage="s", cpu=None, rss=100.0):
@@ -59,6 +59,18 @@ def test_projection_lower_bound_and_nodes():
     assert table["lower_bound_s"].tolist() == [36.0, 31.0]
     with pytest.raises(RibworkInputError, match="nodes"):
         project_wall_time(DIAMOND, nodes=0, cores_per_node=2)
+
+
+def test_a_shared_machine_is_projected_from_cpu_time_over_threads():
+    # measured on a machine shared three ways: each job's wall time is three times its CPU time over its threads
+    shared = [_cost(1, "a", 30.0, cpu=10.0), _cost(2, "b", 60.0, threads=2, cpu=40.0, deps=[1]),
+              _cost(3, "c", 15.0, cpu=5.0, deps=[1])]
+    dedicated = on_dedicated_cores(shared)
+    assert [c.measured.wall_s for c in dedicated] == [10.0, 20.0, 5.0]
+    assert [c.measured.cpu_s for c in dedicated] == [10.0, 40.0, 5.0]
+    # 2 cores: a 0-10, then b takes both cores 10-30 and c waits for them, 30-35
+    assert project_wall_time(dedicated, nodes=1, cores_per_node=2) == 35.0
+    assert critical_path(dedicated)[0] == 30.0 and critical_path(shared)[0] == 90.0
 
 
 def test_rule_and_stage_tables_add_up():

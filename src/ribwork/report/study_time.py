@@ -10,6 +10,7 @@ jobs wait in a cluster's queue.
 """
 from __future__ import annotations
 
+import dataclasses
 import heapq
 import math
 from dataclasses import dataclass
@@ -220,10 +221,23 @@ def summary_markdown(costs: list[JobCost], stages: pd.DataFrame, projection: pd.
     return "\n".join(lines) + "\n"
 
 
+def on_dedicated_cores(costs: list[JobCost]) -> list[JobCost]:
+    """The same jobs with each one's wall time replaced by its CPU time over its threads: how long it would take on
+    cores of its own. A run on a shared machine (its wall times well above its CPU times) is projected that way;
+    the threads are taken to scale perfectly, so a multi-threaded job comes out a little short."""
+    return [dataclasses.replace(c, measured=dataclasses.replace(
+        c.measured, wall_s=_nan_to_zero(c.measured.cpu_s) / max(1, c.job.threads))) for c in costs]
+
+
 def study_cost(snakefile: str, workdir: str, configfiles: list[str], nodes: list[int], cores_per_node: int,
-               measured_outputs: list[str] | None = None):
+               measured_outputs: list[str] | None = None, basis: str = "wall"):
     """The cost tables of the run in ``workdir``: (rules, stages, projection, summary Markdown);
-    with ``measured_outputs``, of the jobs that write those files and the jobs they wait for."""
+    with ``measured_outputs``, of the jobs that write those files and the jobs they wait for. ``basis``: project
+    the measured wall times (``wall``) or each job's CPU time over its threads (``cpu``,
+    :func:`on_dedicated_cores`); the per-rule and per-stage tables are the measured ones either way."""
+    if basis not in ("wall", "cpu"):
+        raise RibworkInputError(f"study cost: basis {basis!r}; give 'wall' (the measured wall times) or 'cpu' (each "
+                                "job's CPU time over its threads)")
     jobs = planned_jobs(snakefile, workdir, configfiles)
     stages = rule_stages(Path(snakefile).resolve().parent / "workflow" / "rules")
     costs, missing = job_costs(jobs, workdir, stages, measured_outputs=measured_outputs)
@@ -232,6 +246,8 @@ def study_cost(snakefile: str, workdir: str, configfiles: list[str], nodes: list
                                 "run the workflow first")
     rules = rule_table(costs)
     stage_rows = stage_table(rules)
+    if basis == "cpu":
+        costs = on_dedicated_cores(costs)
     projection = projection_table(costs, nodes, cores_per_node)
     excluded = None
     if measured_outputs is not None:
@@ -241,7 +257,11 @@ def study_cost(snakefile: str, workdir: str, configfiles: list[str], nodes: list
     if missing:
         note = "Not measured (no benchmark file): " + ", ".join(f"`{j.label}`" for j in missing) + "."
         excluded = f"{excluded} {note}" if excluded else note
-    return rules, stage_rows, projection, summary_markdown(costs, stage_rows, projection, cores_per_node, excluded)
+    summary = summary_markdown(costs, stage_rows, projection, cores_per_node, excluded)
+    if basis == "cpu":
+        summary = ("Critical path and projection from each job's CPU time over its threads (the time on cores of "
+                   "its own), not from the measured wall times.\n\n" + summary)
+    return rules, stage_rows, projection, summary
 
 
 def _rounded(frame: pd.DataFrame) -> pd.DataFrame:
