@@ -197,18 +197,57 @@ def hex8_forces(xyz, vel, conn, emat, mat_kind, mat_p, e_rho, e_c, e_ihq, e_qh, 
                 _skip(fe, dte, e)
                 continue
             inv = 1.0 / vol
-            # velocity gradient on the end geometry, L_ij = sum_I v_iI b_jI / V ...
+            m = emat[e]
+            kind = mat_kind[m]
+            qh = e_qh[e]
+            hourglass = qh > 0.0 and kind != KIND_RIGID
+            # one pass over the nodes for everything built from the gradient and the velocities: the velocity
+            # gradient on the end geometry, L_ij = sum_I v_iI b_jI / V, and with hourglass control the
+            # Flanagan-Belytschko shape vectors gam_a, the mode rates q_ac = sum_I v_cI gam_aI and B:B (every sum
+            # over the nodes in node order, as separate loops would take it)
             l00 = l01 = l02 = l10 = l11 = l12 = l20 = l21 = l22 = 0.0
+            q00 = q01 = q02 = q10 = q11 = q12 = q20 = q21 = q22 = q30 = q31 = q32 = 0.0
+            bb = 0.0
+            if hourglass:
+                hx = _mode_sums(x, 0)
+                hy = _mode_sums(x, 1)
+                hz = _mode_sums(x, 2)
+            else:
+                hx = hy = hz = (0.0, 0.0, 0.0, 0.0)
             for i in range(8):
-                l00 += v[i, 0] * b[0, i]
-                l01 += v[i, 0] * b[1, i]
-                l02 += v[i, 0] * b[2, i]
-                l10 += v[i, 1] * b[0, i]
-                l11 += v[i, 1] * b[1, i]
-                l12 += v[i, 1] * b[2, i]
-                l20 += v[i, 2] * b[0, i]
-                l21 += v[i, 2] * b[1, i]
-                l22 += v[i, 2] * b[2, i]
+                b0, b1, b2 = b[0, i], b[1, i], b[2, i]
+                v0, v1, v2 = v[i, 0], v[i, 1], v[i, 2]
+                l00 += v0 * b0
+                l01 += v0 * b1
+                l02 += v0 * b2
+                l10 += v1 * b0
+                l11 += v1 * b1
+                l12 += v1 * b2
+                l20 += v2 * b0
+                l21 += v2 * b1
+                l22 += v2 * b2
+                if hourglass:
+                    g0 = HG_BASE[0, i] - (hx[0] * b0 + hy[0] * b1 + hz[0] * b2) * inv
+                    g1 = HG_BASE[1, i] - (hx[1] * b0 + hy[1] * b1 + hz[1] * b2) * inv
+                    g2 = HG_BASE[2, i] - (hx[2] * b0 + hy[2] * b1 + hz[2] * b2) * inv
+                    g3 = HG_BASE[3, i] - (hx[3] * b0 + hy[3] * b1 + hz[3] * b2) * inv
+                    gam[0, i] = g0
+                    gam[1, i] = g1
+                    gam[2, i] = g2
+                    gam[3, i] = g3
+                    q00 += v0 * g0
+                    q01 += v1 * g0
+                    q02 += v2 * g0
+                    q10 += v0 * g1
+                    q11 += v1 * g1
+                    q12 += v2 * g1
+                    q20 += v0 * g2
+                    q21 += v1 * g2
+                    q22 += v2 * g2
+                    q30 += v0 * g3
+                    q31 += v1 * g3
+                    q32 += v2 * g3
+                    bb += b0 * b0 + b1 * b1 + b2 * b2
             l00 *= inv
             l01 *= inv
             l02 *= inv
@@ -252,8 +291,6 @@ def hex8_forces(xyz, vel, conn, emat, mat_kind, mat_p, e_rho, e_c, e_ihq, e_qh, 
             w[0] = 0.5 * (l01 - l10)  # W_xy
             w[1] = 0.5 * (l12 - l21)  # W_yz
             w[2] = 0.5 * (l20 - l02)  # W_zx
-            m = emat[e]
-            kind = mat_kind[m]
             # the stress row by index, not a row view (see mat003_update_at)
             s_old0, s_old1, s_old2 = sig[e, 0], sig[e, 1], sig[e, 2]
             s_old3, s_old4, s_old5 = sig[e, 3], sig[e, 4], sig[e, 5]
@@ -283,26 +320,19 @@ def hex8_forces(xyz, vel, conn, emat, mat_kind, mat_p, e_rho, e_c, e_ihq, e_qh, 
                       + (sig[e, 3] + s_old3) * d[3] + (sig[e, 4] + s_old4) * d[4] + (sig[e, 5] + s_old5) * d[5])
                 eint[e] += (pw - qv * trd) * vol * dt
             # Flanagan-Belytschko hourglass: the twelve mode forces first, then each nodal force in one pass (the
-            # stress part less the modes' parts in mode order, as a running sum would take them)
-            qh = e_qh[e]
-            hourglass = qh > 0.0 and kind != KIND_RIGID
+            # stress part less the modes' parts in mode order, as a running sum would take them); the mode rates
+            # wait in mode_force until the forces replace them
             if hourglass:
-                hx = _mode_sums(x, 0)
-                hy = _mode_sums(x, 1)
-                hz = _mode_sums(x, 2)
-                for a in range(4):
-                    hxa, hya, hza = hx[a], hy[a], hz[a]
-                    for i in range(8):
-                        gam[a, i] = HG_BASE[a, i] - (hxa * b[0, i] + hya * b[1, i] + hza * b[2, i]) * inv
+                mode_force[0, 0], mode_force[0, 1], mode_force[0, 2] = q00, q01, q02
+                mode_force[1, 0], mode_force[1, 1], mode_force[1, 2] = q10, q11, q12
+                mode_force[2, 0], mode_force[2, 1], mode_force[2, 2] = q20, q21, q22
+                mode_force[3, 0], mode_force[3, 1], mode_force[3, 2] = q30, q31, q32
                 if e_ihq[e] == IHQ_ASSUMED_STRAIN:
-                    ehg[e] += _assumed_strain_hourglass(x, v, b, gam, vol, mat_p[m, P_E], mat_p[m, P_NU], mat_p[m, P_G], qh, dt, hgq[e],
-                                                        mode_force) * dt
+                    ehg[e] += _assumed_strain_hourglass(x, b, vol, mat_p[m, P_E], mat_p[m, P_NU], mat_p[m, P_G], qh,
+                                                        dt, hgq[e], mode_force) * dt
                 else:
                     stiff = e_ihq[e] >= 4
                     if stiff:
-                        bb = 0.0
-                        for i in range(8):
-                            bb += b[0, i] * b[0, i] + b[1, i] * b[1, i] + b[2, i] * b[2, i]
                         coef = qh * (mat_p[m, P_LAM] + 2.0 * mat_p[m, P_G]) * bb / (3.0 * vol) * dt
                         # the stored hourglass forces turn with the material (spin W, as the stress): Q += dt W Q
                         for a in range(4):
@@ -315,9 +345,7 @@ def hex8_forces(xyz, vel, conn, emat, mat_kind, mat_p, e_rho, e_c, e_ihq, e_qh, 
                     power = 0.0
                     for a in range(4):
                         for c in range(3):
-                            q = 0.0
-                            for i in range(8):
-                                q += v[i, c] * gam[a, i]
+                            q = mode_force[a, c]
                             if stiff:
                                 hgq[e, a, c] += coef * q
                                 fq = hgq[e, a, c]
@@ -352,7 +380,7 @@ def hex8_forces(xyz, vel, conn, emat, mat_kind, mat_p, e_rho, e_c, e_ihq, e_qh, 
 
 
 @njit(cache=True, inline="always")
-def _assumed_strain_hourglass(x, v, b, gam, vol, e_mod, nu, g_mod, qm, dt, hq, mode_force):
+def _assumed_strain_hourglass(x, b, vol, e_mod, nu, g_mod, qm, dt, hq, mode_force):
     """IHQ 6: Belytschko-Bindeman assumed-strain hourglass stiffness in the element's co-rotational frame.
 
     The element is taken as the parallelepiped of its centroid Jacobian: co-rotational axes r_1, r_2, r_3 from the
@@ -378,8 +406,9 @@ def _assumed_strain_hourglass(x, v, b, gam, vol, e_mod, nu, g_mod, qm, dt, hq, m
     local components), so a rigid rotation carries them along and does not strain them (its q-rates are 0: the
     gamma vectors are orthogonal to every linear velocity field). A plastic (MAT_003) element uses its elastic
     E and nu: the hourglass part stays elastic, as in LS-DYNA's stiffness forms.
-    Writes the global mode forces ``mode_force`` (4, 3) (the nodal force is -sum_a mode_force_a gam_a) and
-    returns the hourglass power sum_a Q_a . qdot_a (kN mm/ms)."""
+    ``mode_force`` (4, 3) holds on entry the global mode rates qdot_a = sum_I v_I gam_aI (the caller builds them
+    with the shape vectors gam_a) and on return the global mode forces (the nodal force is -sum_a mode_force_a
+    gam_a); returns the hourglass power sum_a Q_a . qdot_a (kN mm/ms)."""
     # centroid Jacobian columns (times 8)
     j00 = j01 = j02 = j10 = j11 = j12 = j20 = j21 = j22 = 0.0
     for i in range(8):
@@ -412,11 +441,7 @@ def _assumed_strain_hourglass(x, v, b, gam, vol, e_mod, nu, g_mod, qm, dt, hq, m
     c = (math.sqrt(s0) * inv, math.sqrt(s1) * inv, math.sqrt(s2) * inv)
     # hourglass rates in local components, kept in mode_force until the forces replace them
     for a in range(4):
-        q0 = q1 = q2 = 0.0
-        for i in range(8):
-            q0 += v[i, 0] * gam[a, i]
-            q1 += v[i, 1] * gam[a, i]
-            q2 += v[i, 2] * gam[a, i]
+        q0, q1, q2 = mode_force[a, 0], mode_force[a, 1], mode_force[a, 2]
         mode_force[a, 0] = r00 * q0 + r01 * q1 + r02 * q2
         mode_force[a, 1] = r10 * q0 + r11 * q1 + r12 * q2
         mode_force[a, 2] = r20 * q0 + r21 * q1 + r22 * q2
