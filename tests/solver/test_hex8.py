@@ -2,6 +2,7 @@
 import sys
 from pathlib import Path
 
+import numba
 import numpy as np
 import pytest
 
@@ -21,7 +22,7 @@ def _mat():
     return np.array([kind]), row[None, :]
 
 
-def _call(xyz, vel, conn, dt, sig, hgq, ihq=2, qh=0.1, q1=1.5, q2=0.06):
+def _call(xyz, vel, conn, dt, sig, hgq, ihq=2, qh=0.1, q1=1.5, q2=0.06, scatter_to=None, eroded=None):
     ne = conn.shape[0]
     kinds, table = _mat()
     nch = 4
@@ -31,10 +32,45 @@ def _call(xyz, vel, conn, dt, sig, hgq, ihq=2, qh=0.1, q1=1.5, q2=0.06):
     hex8_forces(xyz, vel, conn, np.zeros(ne, np.int64), kinds, table, np.full(ne, RHO),
                 np.full(ne, np.sqrt((LAM + 2 * G) / RHO)), np.full(ne, ihq, np.int64),
                 np.full(ne, qh), q1, q2, dt, sig, np.zeros((ne, 6)), np.zeros((ne, 1)), hgq,
-                np.zeros(ne, np.int8), fe, dte, out["eint"], out["ehg"], out["evol"], out["err"], nch,
-                np.zeros((nch, 8, 3)), np.zeros((nch, 8, 3)), np.zeros((nch, 3, 8)), np.zeros((nch, 4, 8)),
-                np.zeros((nch, 6)), np.zeros((nch, 3)), np.zeros((nch, 4, 3)))
+                np.zeros(ne, np.int8) if eroded is None else eroded, fe, dte, out["eint"], out["ehg"], out["evol"],
+                out["err"], nch, np.zeros((nch, 8, 3)), np.zeros((nch, 8, 3)), np.zeros((nch, 3, 8)),
+                np.zeros((nch, 4, 8)), np.zeros((nch, 6)), np.zeros((nch, 3)), np.zeros((nch, 4, 3)),
+                *(() if scatter_to is None else (scatter_to,)))
     return fe, dte, out
+
+
+@pytest.mark.parametrize("ihq", [2, 5, 6])
+def test_forces_added_to_the_nodes_are_the_gathered_forces_bit_for_bit(ihq):
+    # one thread: the kernel's own sums into the nodal array must equal fe summed by the CSR gather to the last bit,
+    # on a distorted block with an eroded element and a wedge (a node repeated in one element)
+    from ribwork.solver import examples as ex
+    from ribwork.solver import integrate as ig
+
+    rng = np.random.default_rng(5)
+    m = ex.hex_block(4, 3, 3, 4.0, 3.0, 3.0)
+    xyz = m.node_xyz + 0.1 * rng.standard_normal(m.node_xyz.shape)
+    conn = m.solid_nodes - 1
+    conn[7, 3] = conn[7, 2]
+    vel = rng.standard_normal(xyz.shape) * 10.0 ** rng.integers(-6, 2, size=(len(xyz), 1))
+    eroded = np.zeros(len(conn), np.int8)
+    eroded[5] = 1
+    sig = rng.standard_normal((len(conn), 6)) * 1e-3
+    hgq = rng.standard_normal((len(conn), 4, 3)) * 1e-4
+    fe, dte, out = _call(xyz, vel, conn, 1e-4, sig.copy(), hgq.copy(), ihq=ihq, eroded=eroded.copy())
+    ptr, slot = ig.incidence_csr(conn, len(xyz))
+    gathered = np.full(xyz.shape, np.nan)
+    ig.gather_forces(fe.reshape(-1, 3), ptr, slot, gathered)
+    added = np.zeros(xyz.shape)
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)  # as the time loop passes scatter_to: on one thread only
+    try:
+        _, dte2, out2 = _call(xyz, vel, conn, 1e-4, sig.copy(), hgq.copy(), ihq=ihq, scatter_to=added,
+                              eroded=eroded.copy())
+    finally:
+        numba.set_num_threads(threads)
+    assert added.tobytes() == gathered.tobytes()
+    assert dte2.tobytes() == dte.tobytes() and out2["ehg"].tobytes() == out["ehg"].tobytes()
+    assert np.abs(gathered).max() > 0.0
 
 
 def test_gradient_matches_gauss_quadrature():

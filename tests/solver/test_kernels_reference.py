@@ -31,6 +31,24 @@ def test_gather_matches_add_at():
     np.testing.assert_array_equal(f3s, f3)
 
 
+def test_fused_gather_is_the_two_gathers_bit_for_bit():
+    # hexahedra and shells sharing some nodes, some nodes of one kind only, some of none
+    conn = RNG.integers(0, 40, size=(30, 8))
+    sconn = RNG.integers(20, 60, size=(25, 4))
+    fe = RNG.standard_normal((30 * 8, 3)) * 10.0 ** RNG.integers(-8, 8, size=(30 * 8, 1))
+    sfe = RNG.standard_normal((25 * 4, 6)) * 10.0 ** RNG.integers(-8, 8, size=(25 * 4, 1))
+    ptr, slot = ig.incidence_csr(conn, 70)
+    sptr, sslot = ig.incidence_csr(sconn, 70)
+    f_ref, mom_ref = np.full((70, 3), np.nan), np.full((70, 3), np.nan)
+    ig.gather_forces(fe, ptr, slot, f_ref)
+    ig.gather_forces_moments(sfe, sptr, sslot, f_ref, mom_ref)
+    for kernel in (ig.gather_solid_shell, ig.serial_twin(ig.gather_solid_shell)):
+        f, mom = np.full((70, 3), np.nan), np.full((70, 3), np.nan)
+        kernel(fe, ptr, slot, sfe, sptr, sslot, f, mom)
+        assert f.tobytes() == f_ref.tobytes() and mom.tobytes() == mom_ref.tobytes()
+    assert np.all(f_ref[60:] == 0.0) and np.all(mom_ref[:20] == 0.0)
+
+
 def test_velocity_energy_and_position_updates():
     # reference: the central-difference formulas written with NumPy arrays
     n = 40

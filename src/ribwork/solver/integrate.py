@@ -33,6 +33,33 @@ def serial_twin(kernel):
     return njit(cache=True)(twin)
 
 
+@njit(cache=True, inline="always")
+def _node_sum3(fe_flat, node_ptr, node_slot, n):
+    """The sums of columns 0-2 of the rows of ``fe_flat`` incident to node ``n`` (in CSR order)."""
+    a0 = a1 = a2 = 0.0
+    for k in range(node_ptr[n], node_ptr[n + 1]):
+        s = node_slot[k]
+        a0 += fe_flat[s, 0]
+        a1 += fe_flat[s, 1]
+        a2 += fe_flat[s, 2]
+    return a0, a1, a2
+
+
+@njit(cache=True, inline="always")
+def _node_sum6(fe_flat, node_ptr, node_slot, n):
+    """The sums of columns 0-5 of the rows of ``fe_flat`` incident to node ``n`` (in CSR order)."""
+    a0 = a1 = a2 = b0 = b1 = b2 = 0.0
+    for k in range(node_ptr[n], node_ptr[n + 1]):
+        s = node_slot[k]
+        a0 += fe_flat[s, 0]
+        a1 += fe_flat[s, 1]
+        a2 += fe_flat[s, 2]
+        b0 += fe_flat[s, 3]
+        b1 += fe_flat[s, 4]
+        b2 += fe_flat[s, 5]
+    return a0, a1, a2, b0, b1, b2
+
+
 @njit(cache=True, parallel=True)
 def gather_forces(fe_flat, node_ptr, node_slot, f):
     """f[n] = sum of element nodal forces incident to node n.
@@ -40,14 +67,7 @@ def gather_forces(fe_flat, node_ptr, node_slot, f):
     ``fe_flat`` (n_el * nen, 3); ``node_ptr`` (n_nodes + 1,) and ``node_slot`` (n_el * nen,) are the
     node -> (element, local node) incidence in CSR form (slot = e * nen + local); ``f`` (n_nodes, 3)."""
     for n in prange(f.shape[0]):
-        fx = 0.0
-        fy = 0.0
-        fz = 0.0
-        for k in range(node_ptr[n], node_ptr[n + 1]):
-            s = node_slot[k]
-            fx += fe_flat[s, 0]
-            fy += fe_flat[s, 1]
-            fz += fe_flat[s, 2]
+        fx, fy, fz = _node_sum3(fe_flat, node_ptr, node_slot, n)
         f[n, 0] = fx
         f[n, 1] = fy
         f[n, 2] = fz
@@ -59,18 +79,30 @@ def gather_forces_moments(fe_flat, node_ptr, node_slot, f, mom):
 
     ``fe_flat`` (n_el * nen, 6); CSR as in :func:`gather_forces`."""
     for n in prange(f.shape[0]):
-        a0 = a1 = a2 = b0 = b1 = b2 = 0.0
-        for k in range(node_ptr[n], node_ptr[n + 1]):
-            s = node_slot[k]
-            a0 += fe_flat[s, 0]
-            a1 += fe_flat[s, 1]
-            a2 += fe_flat[s, 2]
-            b0 += fe_flat[s, 3]
-            b1 += fe_flat[s, 4]
-            b2 += fe_flat[s, 5]
+        a0, a1, a2, b0, b1, b2 = _node_sum6(fe_flat, node_ptr, node_slot, n)
         f[n, 0] += a0
         f[n, 1] += a1
         f[n, 2] += a2
+        mom[n, 0] = b0
+        mom[n, 1] = b1
+        mom[n, 2] = b2
+
+
+@njit(cache=True, parallel=True)
+def gather_solid_shell(fe_flat, node_ptr, node_slot, sfe_flat, snode_ptr, snode_slot, f, mom):
+    """f[n] = incident hexahedron forces + incident shell forces, mom[n] = incident shell moments, in one pass over
+    the nodes: the result of :func:`gather_forces` followed by :func:`gather_forces_moments` to the last bit (each
+    sum is taken in the same order and the shells' sum is added to the hexahedra's once), without writing ``f``
+    and reading it back.
+
+    ``fe_flat`` (n_hex * 8, 3) with the CSR ``node_ptr``, ``node_slot``; ``sfe_flat`` (n_shell * 4, 6) with
+    ``snode_ptr``, ``snode_slot`` (as :func:`incidence_csr` builds them)."""
+    for n in prange(f.shape[0]):
+        fx, fy, fz = _node_sum3(fe_flat, node_ptr, node_slot, n)
+        a0, a1, a2, b0, b1, b2 = _node_sum6(sfe_flat, snode_ptr, snode_slot, n)
+        f[n, 0] = fx + a0
+        f[n, 1] = fy + a1
+        f[n, 2] = fz + a2
         mom[n, 0] = b0
         mom[n, 1] = b1
         mom[n, 2] = b2

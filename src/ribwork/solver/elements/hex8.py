@@ -149,7 +149,7 @@ def _skip(fe, dte, e):
 @njit(cache=True, parallel=True)
 def hex8_forces(xyz, vel, conn, emat, mat_kind, mat_p, e_rho, e_c, e_ihq, e_qh, q1, q2, dt,
                 sig, back, epsp, hgq, eroded, fe, dte, eint, ehg, evol, err,
-                n_chunks, s_x, s_v, s_b, s_g, s_d, s_w, s_h):
+                n_chunks, s_x, s_v, s_b, s_g, s_d, s_w, s_h, scatter_to=None):
     """Internal + hourglass nodal forces of all hexahedra for one step.
 
     Inputs: ``xyz``, ``vel`` (n_nodes, 3) end-of-step positions (mm) and mid-step velocities (mm/ms);
@@ -166,6 +166,11 @@ def hex8_forces(xyz, vel, conn, emat, mat_kind, mat_p, e_rho, e_c, e_ihq, e_qh, 
     Scratch (n_chunks, ...) arrays ``s_*`` are per-chunk workspaces so that nothing is allocated: ``s_x``, ``s_v``
     (8, 3) node coordinates and velocities, ``s_b`` (3, 8) gradient, ``s_g`` (4, 8) hourglass shape vectors,
     ``s_d`` (6,) strain rate, ``s_w`` (3,) spin, ``s_h`` (4, 3) hourglass mode forces.
+    ``scatter_to`` (n_nodes, 3), only on one thread: the element forces are added to it node by node instead of
+    being written to ``fe`` (it is not written then). The elements go in order, so each node receives its forces in
+    the order in which :func:`ribwork.solver.integrate.gather_forces` sums ``fe`` (element by element, local node
+    by local node), and a zeroed ``scatter_to`` ends with the same bits as the gather, without ``fe`` written and
+    read back; with more threads two chunks could add to one node at once.
     """
     n_el = conn.shape[0]
     chunk = (n_el + n_chunks - 1) // n_chunks
@@ -374,9 +379,15 @@ def hex8_forces(xyz, vel, conn, emat, mat_kind, mat_p, e_rho, e_c, e_ihq, e_qh, 
                     f0 = f0 - m00 * g0 - m10 * g1 - m20 * g2 - m30 * g3
                     f1 = f1 - m01 * g0 - m11 * g1 - m21 * g2 - m31 * g3
                     f2 = f2 - m02 * g0 - m12 * g1 - m22 * g2 - m32 * g3
-                fe[e, i, 0] = f0
-                fe[e, i, 1] = f1
-                fe[e, i, 2] = f2
+                if scatter_to is None:
+                    fe[e, i, 0] = f0
+                    fe[e, i, 1] = f1
+                    fe[e, i, 2] = f2
+                else:
+                    n = conn[e, i]
+                    scatter_to[n, 0] += f0
+                    scatter_to[n, 1] += f1
+                    scatter_to[n, 2] += f2
 
 
 @njit(cache=True, inline="always")
