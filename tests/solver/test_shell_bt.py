@@ -15,7 +15,8 @@ from solver_reference import shell_power_reference  # noqa: E402
 E, NU, RHO = 10.0, 0.3, 2.0e-6
 
 
-def call(xyz, vel, omg, conn, dt, sig, t=0.5, nip=3, qr=0.0, shrf=5 / 6, qh=0.0, mat=None, state=None):
+def call(xyz, vel, omg, conn, dt, sig, t=0.5, nip=3, qr=0.0, shrf=5 / 6, qh=0.0, mat=None, state=None,
+         scatter_to=None):
     ne = conn.shape[0]
     kind, row = material_row(mat if mat is not None else ex.elastic(1, RHO, E, NU))
     z, w = through_thickness_rule(nip, qr)
@@ -29,8 +30,41 @@ def call(xyz, vel, omg, conn, dt, sig, t=0.5, nip=3, qr=0.0, shrf=5 / 6, qh=0.0,
                     np.zeros(ne, np.int64), z[None], w[None], np.full(ne, shrf), np.full(ne, qh), dt, sig,
                     st["back"], st["epsp"], st["hgq"], st["eroded"], fe, dte, eint, ehg, err, nch,
                     np.zeros((nch, 4, 8)), np.zeros((nch, 3, 3)), np.zeros((nch, 2, 4)), np.zeros((nch, 13)),
-                    np.zeros((nch, 6)))
+                    np.zeros((nch, 6)), *(() if scatter_to is None else (scatter_to,)))
     return fe, dte, eint, err, st
+
+
+def test_forces_added_to_the_nodes_are_the_gathered_forces_bit_for_bit():
+    # one thread: the kernel's own sums per node (then added to the hexahedra's forces) must equal fe gathered by
+    # the CSR gather to the last bit, on a distorted plate with a triangle (node 3 = node 4) and hourglass control
+    import numba
+
+    from ribwork.solver import integrate as ig
+
+    rng = np.random.default_rng(8)
+    m = ex.shell_plate(4, 3, 4.0, 3.0)
+    xyz = m.node_xyz + 0.05 * rng.standard_normal(m.node_xyz.shape)
+    conn = m.shell_nodes - 1
+    conn[4, 3] = conn[4, 2]
+    vel, omg = rng.standard_normal((2,) + xyz.shape) * 10.0 ** rng.integers(-6, 2, size=(2, len(xyz), 1))
+    sig = rng.standard_normal((len(conn), MAX_NIP, 6)) * 1e-3
+    fe, dte, eint, err, _ = call(xyz, vel, omg, conn, 1e-4, sig.copy(), qh=0.1)
+    ptr, slot = ig.incidence_csr(conn, len(xyz))
+    f_hex = rng.standard_normal(xyz.shape)  # stands for the hexahedra's forces at the nodes
+    f_ref, mom_ref = f_hex.copy(), np.full(xyz.shape, np.nan)
+    ig.gather_forces_moments(fe.reshape(-1, 6), ptr, slot, f_ref, mom_ref)
+    s_nodal = np.zeros((len(xyz), 6))
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)  # as the time loop passes scatter_to: on one thread only
+    try:
+        _, dte2, eint2, _, _ = call(xyz, vel, omg, conn, 1e-4, sig.copy(), qh=0.1, scatter_to=s_nodal)
+    finally:
+        numba.set_num_threads(threads)
+    f, mom = f_hex.copy(), np.full(xyz.shape, np.nan)
+    ig.add_shell_nodal(s_nodal, f, mom)
+    assert f.tobytes() == f_ref.tobytes() and mom.tobytes() == mom_ref.tobytes()
+    assert dte2.tobytes() == dte.tobytes() and eint2.tobytes() == eint.tobytes()
+    assert np.all(s_nodal == 0.0) and np.abs(mom_ref).max() > 0.0
 
 
 @pytest.mark.parametrize("qr", [0.0, 2.0])

@@ -701,6 +701,7 @@ class AssembledModel:
         self.shgq = np.zeros((ns, 5))
         self._element_buffers("s", self.sconn, 6)
         self.mom = np.zeros((n, 3))
+        self.s_nodal = np.zeros((n, 6))  # the shells' nodal forces and moments as added up on one thread (zero between)
         self.mext = np.zeros((n, 3))
         self.alpha = np.zeros((n, 3))
         self.oprev = np.zeros((n, 3))

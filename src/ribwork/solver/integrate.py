@@ -108,6 +108,22 @@ def gather_solid_shell(fe_flat, node_ptr, node_slot, sfe_flat, snode_ptr, snode_
         mom[n, 2] = b2
 
 
+@njit(cache=True, parallel=True)
+def add_shell_nodal(s_nodal, f, mom):
+    """f[n] += the shells' nodal forces s_nodal[n, 0:3], mom[n] = their moments s_nodal[n, 3:6], and ``s_nodal``
+    zeroed for the next step: what :func:`gather_forces_moments` does with forces the shell kernel added up per
+    node itself (``shell_bt_forces(..., scatter_to=s_nodal)``)."""
+    for n in prange(f.shape[0]):
+        f[n, 0] += s_nodal[n, 0]
+        f[n, 1] += s_nodal[n, 1]
+        f[n, 2] += s_nodal[n, 2]
+        mom[n, 0] = s_nodal[n, 3]
+        mom[n, 1] = s_nodal[n, 4]
+        mom[n, 2] = s_nodal[n, 5]
+        for c in range(6):
+            s_nodal[n, c] = 0.0
+
+
 def incidence_csr(conn: np.ndarray, n_nodes: int) -> tuple[np.ndarray, np.ndarray]:
     """Node -> element-slot incidence (CSR) for ``conn`` (n_el, nen) 0-based; built once before the loop."""
     flat = conn.ravel()

@@ -31,6 +31,7 @@ PARALLEL_MIN_ELEMENTS = 4000  # below this, serial kernels (thread wake-up costs
 _ELEMENT_KERNELS = ("hex8_forces", "shell_bt_forces")
 _PARALLEL = {"hex8_forces": hex8_forces, "shell_bt_forces": shell_bt_forces, "gather_forces": ig.gather_forces,
              "gather_forces_moments": ig.gather_forces_moments, "gather_solid_shell": ig.gather_solid_shell,
+             "add_shell_nodal": ig.add_shell_nodal,
              "update_velocity": ig.update_velocity,
              "kinetic_and_work": ig.kinetic_and_work, "move_nodes": ig.move_nodes,
              "nodal_loads": ig.nodal_loads}
@@ -289,27 +290,33 @@ class Simulation(AssembledModel, OutputHistory):
                     self.e_qh, self.q1, self.q2, dt, self.sig, self.back, self.epsp, self.hgq, self.eroded, self.fe,
                     self.dte, self.eint, self.ehg, self.evol, self.err, N_CHUNKS, self.s_x, self.s_v, self.s_b,
                     self.s_g, self.s_d, self.s_w, self.s_h)
-        # on one thread the hexahedra add their forces to the nodes as they go (the same bits as the gather)
-        scatter = self.conn.shape[0] > 0 and numba.get_num_threads() == 1
-        both = self.conn.shape[0] > 0 and self.sconn.shape[0] > 0 and not scatter
-        if scatter:
+        shell_args = (self.x, self.v, self.omega, self.sconn, self.s_emat, self.mat_kind, self.mat_p, self.s_rho,
+                      self.s_c, self.s_thk, self.s_nip, self.s_sec, self.sec_z, self.sec_w, self.s_shrf, self.s_qh, dt,
+                      self.ssig, self.sback, self.sepsp, self.shgq, self.seroded, self.sfe, self.sdte, self.seint,
+                      self.sehg, self.serr, N_CHUNKS, self.ss_loc, self.ss_frame, self.ss_b, self.ss_work, self.ss_d)
+        n_hex, n_shell = self.conn.shape[0], self.sconn.shape[0]
+        if numba.get_num_threads() == 1:
+            # one thread: the elements add their forces to the nodes as they go, in the order the gathers sum them
+            # (the same bits), without writing per-element forces and reading them back; the shells' sums are kept
+            # apart and added to the hexahedra's once, as the gathers do
             self.fint.fill(0.0)
-            k.hex8_forces(*hex_args, self.fint)
+            if n_hex:
+                k.hex8_forces(*hex_args, self.fint)
+            if n_shell:
+                k.shell_bt_forces(*shell_args, self.s_nodal)
+                k.add_shell_nodal(self.s_nodal, self.fint, self.mom)
+        elif n_hex and n_shell:
+            k.hex8_forces(*hex_args)
+            k.shell_bt_forces(*shell_args)
+            # one pass over the nodes for both element types (the same bits as the two gathers)
+            k.gather_solid_shell(self.fe_flat, self.node_ptr, self.node_slot, self.sfe_flat, self.snode_ptr,
+                                 self.snode_slot, self.fint, self.mom)
         else:
-            if self.conn.shape[0]:
+            if n_hex:
                 k.hex8_forces(*hex_args)
-            if not both:
-                k.gather_forces(self.fe_flat, self.node_ptr, self.node_slot, self.fint)
-        if self.sconn.shape[0]:
-            k.shell_bt_forces(self.x, self.v, self.omega, self.sconn, self.s_emat, self.mat_kind, self.mat_p,
-                              self.s_rho, self.s_c, self.s_thk, self.s_nip, self.s_sec, self.sec_z, self.sec_w,
-                              self.s_shrf, self.s_qh, dt, self.ssig, self.sback, self.sepsp, self.shgq,
-                              self.seroded, self.sfe, self.sdte, self.seint, self.sehg, self.serr, N_CHUNKS,
-                              self.ss_loc, self.ss_frame, self.ss_b, self.ss_work, self.ss_d)
-            if both:  # one pass over the nodes for both element types (the same bits as the two gathers)
-                k.gather_solid_shell(self.fe_flat, self.node_ptr, self.node_slot, self.sfe_flat, self.snode_ptr,
-                                     self.snode_slot, self.fint, self.mom)
-            else:
+            k.gather_forces(self.fe_flat, self.node_ptr, self.node_slot, self.fint)
+            if n_shell:
+                k.shell_bt_forces(*shell_args)
                 k.gather_forces_moments(self.sfe_flat, self.snode_ptr, self.snode_slot, self.fint, self.mom)
         # only *LOAD_NODE_SET and body loads write fext: without body loads only the loaded entries need clearing
         k.nodal_loads(self.fext, self.time, self.nodal_load["node"], self.nodal_load["dof"], self.nodal_load["curve"], self.nodal_load["sf"],

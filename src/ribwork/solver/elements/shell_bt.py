@@ -155,7 +155,7 @@ def _gradients(loc, area, bm):
 @njit(cache=True, parallel=True)
 def shell_bt_forces(xyz, vel, omg, conn, emat, mat_kind, mat_p, e_rho, e_c, e_thk, e_nip, e_sec, sec_z, sec_w,
                     e_shrf, e_qh, dt, sig, back, epsp, hgq, eroded, fe, dte, eint, ehg, err,
-                    n_chunks, s_loc, s_frame, s_b, s_work, s_d):
+                    n_chunks, s_loc, s_frame, s_b, s_work, s_d, scatter_to=None):
     """Nodal forces and moments of all BT shells for one step.
 
     Inputs: ``xyz`` (n_nodes, 3) end-of-step positions (mm), ``vel``, ``omg`` mid-step velocities (mm/ms) and
@@ -168,6 +168,9 @@ def shell_bt_forces(xyz, vel, omg, conn, emat, mat_kind, mat_p, e_rho, e_c, e_th
     ``epsp`` (n_el, MAX_NIP, 2) effective plastic strain and filtered effective strain rate (1/ms) per layer,
     ``hgq`` (n_el, 5) hourglass resultants, ``eroded``, ``eint``, ``ehg``.
     Outputs: ``fe`` (n_el, 4, 6) global nodal forces (kN) and moments (kN mm), ``dte``, ``err``.
+    ``scatter_to`` (n_nodes, 6), only on one thread: the nodal forces and moments are added to it node by node
+    instead of being written to ``fe``, in the order in which the gather sums ``fe`` (see
+    :func:`ribwork.solver.elements.hex8.hex8_forces`), so a zeroed ``scatter_to`` ends with the gather's bits.
     """
     n_el = conn.shape[0]
     chunk = (n_el + n_chunks - 1) // n_chunks
@@ -312,12 +315,21 @@ def shell_bt_forces(xyz, vel, omg, conn, emat, mat_kind, mat_p, e_rho, e_c, e_th
                 fz = -area * (b1 * qx + b2 * qy) - hg_w * gi
                 mx = area * (b2 * myy + b1 * mxy + 0.25 * qy) - hg_tx * gi
                 my = -area * (b1 * mxx + b2 * mxy + 0.25 * qx) - hg_ty * gi
-                fe[e, i, 0] = e1x * fx + e2x * fy + e3x * fz
-                fe[e, i, 1] = e1y * fx + e2y * fy + e3y * fz
-                fe[e, i, 2] = e1z * fx + e2z * fy + e3z * fz
-                fe[e, i, 3] = e1x * mx + e2x * my
-                fe[e, i, 4] = e1y * mx + e2y * my
-                fe[e, i, 5] = e1z * mx + e2z * my
+                if scatter_to is None:
+                    fe[e, i, 0] = e1x * fx + e2x * fy + e3x * fz
+                    fe[e, i, 1] = e1y * fx + e2y * fy + e3y * fz
+                    fe[e, i, 2] = e1z * fx + e2z * fy + e3z * fz
+                    fe[e, i, 3] = e1x * mx + e2x * my
+                    fe[e, i, 4] = e1y * mx + e2y * my
+                    fe[e, i, 5] = e1z * mx + e2z * my
+                else:
+                    n = conn[e, i]
+                    scatter_to[n, 0] += e1x * fx + e2x * fy + e3x * fz
+                    scatter_to[n, 1] += e1y * fx + e2y * fy + e3y * fz
+                    scatter_to[n, 2] += e1z * fx + e2z * fy + e3z * fz
+                    scatter_to[n, 3] += e1x * mx + e2x * my
+                    scatter_to[n, 4] += e1y * mx + e2y * my
+                    scatter_to[n, 5] += e1z * mx + e2z * my
             # stable step: characteristic length A / longest side (2 A / longest side for triangles)
             smax = 0.0
             for i in range(4):
