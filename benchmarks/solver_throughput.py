@@ -9,7 +9,8 @@ really gave, and the load average is printed before and after.
 
 Memory: the STREAM-like triad a = b + s c (ribwork.solver.throughput.memory_bandwidth) at each thread count, and
 the bytes the time loop moves per element-cycle if every array is streamed once per kernel
-(traffic_per_element_cycle): bandwidth / bytes is the speed at which memory alone would bind the loop.
+(traffic_per_element_cycle, which counts the per-element forces and the gathers only on more than one thread): bandwidth
+/ bytes is the speed at which memory alone would bind the loop.
 
     PYTHONPATH=src .venv/bin/python benchmarks/solver_throughput.py [--elements 50000] [--cycles 200] [--repeats 3]
 """
@@ -39,7 +40,7 @@ def main():
         if r.hexahedra + r.shells:
             if r.model not in nodes:
                 nodes[r.model] = model(r.model, args.elements).n_nodes
-            traffic = traffic_per_element_cycle(r.hexahedra, r.shells, nodes[r.model])
+            traffic = traffic_per_element_cycle(r.hexahedra, r.shells, nodes[r.model], threads=r.threads)
             line += f" {traffic:>6.0f} {bandwidth[r.threads] * 1e9 / traffic / 1e6:>20.1f}"
         print(line)
     for t, gb in bandwidth.items():

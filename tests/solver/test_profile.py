@@ -35,6 +35,10 @@ def test_traffic_model_adds_element_and_node_bytes():
     assert mixed == pytest.approx((3 * one_hex + one_shell + 2 * node) / 4)
     # every extra layer through the shell thickness adds its state
     assert traffic_per_element_cycle(0, 1, 0, shell_points=5) > one_shell
+    # on one thread the elements add their forces to the nodes: no per-element forces written and gathered
+    assert traffic_per_element_cycle(1, 0, 0, threads=1) < one_hex
+    assert traffic_per_element_cycle(0, 1, 0, threads=1) < one_shell
+    assert traffic_per_element_cycle(0, 1, 1, threads=1) > traffic_per_element_cycle(0, 1, 0, threads=1)
 
 
 def test_triad_bandwidth_is_positive_and_checked():

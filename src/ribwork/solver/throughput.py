@@ -174,13 +174,15 @@ _HEX_BYTES = (8 * 8  # connectivity
               + 5 * 8 + 1  # material row, density, wave speed, hourglass type and coefficient; eroded flag
               + 2 * 8 * (6 + 6 + 2 + 12 + 2)  # stress, back stress, plastic strain and rate, hourglass forces,
               #                                 internal and hourglass energy: read and written
-              + 8 * (24 + 2)  # element nodal forces, stable step and volume: written
-              + 8 * (8 + 24))  # gather: incidence slots and the element forces read again
+              + 8 * 2)  # stable step and volume: written
+_HEX_GATHER_BYTES = (8 * 24  # element nodal forces written (more than one thread)
+                     + 8 * (8 + 24))  # gather: incidence slots and the element forces read again
 _SHELL_BYTES_BASE = (4 * 8 + 9 * 8 + 1  # connectivity; material row, density, wave speed, thickness, NIP, rule,
                      #                    shear factor, hourglass coefficient; eroded flag
                      + 2 * 8 * (5 + 2)  # hourglass resultants, internal and hourglass energy: read and written
-                     + 8 * (24 + 1)  # element nodal forces and moments, stable step: written
-                     + 8 * (4 + 24))  # gather: incidence slots and the element forces and moments read again
+                     + 8 * 1)  # stable step: written
+_SHELL_GATHER_BYTES = (8 * 24  # element nodal forces and moments written (more than one thread)
+                       + 8 * (4 + 24))  # gather: incidence slots and the element forces and moments read again
 _SHELL_BYTES_PER_POINT = 2 * 8 * (6 + 6 + 2)  # stress, back stress, plastic strain and rate per layer
 _NODE_BYTES = (8 * 9  # coordinates, velocities, angular velocities read by the element kernels
                + 2 * (8 * (3 + 3 + 1 + 1) + 3 + 8 * 9)  # velocity update (translations, rotations): forces,
@@ -189,12 +191,24 @@ _NODE_BYTES = (8 * 9  # coordinates, velocities, angular velocities read by the 
                + 2 * 8 * (3 + 3 + 1 + 3)  # kinetic energy and external work (translations, rotations)
                + 8 * (3 + 3 + 3)  # move: coordinates read and written, velocities read
                + 8 * 6)  # gathered forces and moments written
+# on one thread the elements add their forces to the nodes as they go (nodal rows in cache with the coordinates),
+# and instead of the gathers: the nodal forces cleared, and with shells their nodal sums read and cleared and the
+# forces read again when the sums are added
+_NODE_SCATTER_BYTES = 8 * 3
+_NODE_SHELL_SCATTER_BYTES = 8 * (6 + 6 + 3)
 
 
-def traffic_per_element_cycle(n_hexahedra: int, n_shells: int, n_nodes: int, shell_points: int = 3) -> float:
-    """Estimated bytes moved per element-cycle by the time loop on a model of that size (see the table above):
-    the speed at which the loop would be bound by memory bandwidth alone is bandwidth / this."""
+def traffic_per_element_cycle(n_hexahedra: int, n_shells: int, n_nodes: int, shell_points: int = 3,
+                              threads: int = 2) -> float:
+    """Estimated bytes moved per element-cycle by the time loop on a model of that size run on ``threads`` threads
+    (see the table above): the speed at which the loop would be bound by memory bandwidth alone is bandwidth / this."""
     n_el = max(n_hexahedra + n_shells, 1)
-    total = (n_hexahedra * _HEX_BYTES + n_shells * (_SHELL_BYTES_BASE + shell_points * _SHELL_BYTES_PER_POINT)
-             + n_nodes * _NODE_BYTES)
+    hex_bytes, shell_bytes = _HEX_BYTES, _SHELL_BYTES_BASE + shell_points * _SHELL_BYTES_PER_POINT
+    node_bytes = _NODE_BYTES
+    if threads > 1:
+        hex_bytes += _HEX_GATHER_BYTES
+        shell_bytes += _SHELL_GATHER_BYTES
+    else:
+        node_bytes += _NODE_SCATTER_BYTES + (_NODE_SHELL_SCATTER_BYTES if n_shells else 0)
+    total = n_hexahedra * hex_bytes + n_shells * shell_bytes + n_nodes * node_bytes
     return total / n_el
