@@ -29,15 +29,16 @@ _METHODS = ("_forces", "_check_elements", "_erosion", "_mass_scale_cycle", "_min
 
 
 @contextmanager
-def _timed(totals: dict, calls: dict):
-    """Replace the time loop's kernels and methods by timed wrappers for the duration of the block."""
+def _timed(totals: dict, calls: dict, clock=time.process_time):
+    """Replace the time loop's kernels and methods by timed wrappers (reading ``clock``) for the duration of the
+    block."""
     def wrap(name, fn):
         def timed(*args, **kwargs):
-            t0 = time.process_time()
+            t0 = clock()
             try:
                 return fn(*args, **kwargs)
             finally:
-                totals[name] = totals.get(name, 0.0) + time.process_time() - t0
+                totals[name] = totals.get(name, 0.0) + clock() - t0
                 calls[name] = calls.get(name, 0) + 1
         return timed
 
@@ -65,7 +66,7 @@ def _timed(totals: dict, calls: dict):
 
 
 def cycle_profile(model, end_time: float, threads: int = 1, out_dir=None,
-                  yield_scale: float = 1.0) -> tuple[pd.DataFrame, dict]:
+                  yield_scale: float = 1.0, wall: bool = False) -> tuple[pd.DataFrame, dict]:
     """Run ``model`` to ``end_time`` (ms) on ``threads`` threads with every kernel timed.
 
     ``yield_scale`` multiplies every material's yield stress (SIGY) in the profiled run: a small factor (1e-5)
@@ -74,19 +75,20 @@ def cycle_profile(model, end_time: float, threads: int = 1, out_dir=None,
     Returns (table, summary): one row per timed kernel or method with ``calls``, ``us_per_cycle`` (CPU) and
     ``percent`` of the run's CPU time, sorted by time; the run's summary (:meth:`Simulation.run`) with
     ``cpu_seconds`` added. A short run of the same model first compiles everything, so compilation is not in the
-    table."""
+    table. ``wall``: wall-clock timers instead of CPU time (on more threads CPU time adds up the threads)."""
     warm = time_loop.Simulation(model, threads=threads)
     warm.mat_p[:, P_SIGY] *= yield_scale
     warm.end_cycle = 5
     warm.run(None, progress=False, end_time=end_time, vtu=False)
     totals: dict = {}
     calls: dict = {}
-    with _timed(totals, calls):
+    clock = time.perf_counter if wall else time.process_time
+    with _timed(totals, calls, clock):
         sim = time_loop.Simulation(model, threads=threads)
         sim.mat_p[:, P_SIGY] *= yield_scale
-        cpu0 = time.process_time()
+        cpu0 = clock()
         summary = sim.run(out_dir, progress=False, end_time=end_time, vtu=False)
-        summary["cpu_seconds"] = time.process_time() - cpu0
+        summary["cpu_seconds"] = clock() - cpu0
     cycles = max(summary["cycles"], 1)
     table = pd.DataFrame({"name": list(totals), "calls": [calls[n] for n in totals],
                           "us_per_cycle": [1e6 * totals[n] / cycles for n in totals],
