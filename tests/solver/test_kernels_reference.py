@@ -115,6 +115,31 @@ def test_prescribed_velocity_and_reaction():
     assert reaction[0] == pytest.approx(3.0 * (3.0 - 2.0) / 0.2)
 
 
+def test_prescribed_motions_sharing_curves_are_each_the_motion_alone():
+    # the curve value looked up once per run of entries with the same curve: every entry must get what it gets when
+    # imposed alone (bit for bit), for velocity, acceleration and displacement entries on two curves
+    x0 = RNG.standard_normal((4, 3))
+    x = x0 + 0.01 * RNG.standard_normal((4, 3))
+    v = RNG.standard_normal((4, 3))
+    mass = RNG.uniform(1, 2, 4)
+    node, dof = np.array([0, 1, 2, 3, 1, 2]), np.array([0, 1, 2, 0, 2, 0])
+    vad, curve = np.array([0, 1, 2, 2, 0, 1]), np.array([0, 0, 0, 1, 1, 0])
+    sf, birth, death = RNG.uniform(0.5, 2, 6), np.zeros(6), np.full(6, 1e9)
+    ptr, cx, cy = np.array([0, 3, 5]), np.array([0.0, 0.4, 1.0, 0.0, 1.0]), np.array([0.0, 2.0, 1.0, 1.0, -1.0])
+    args = (0.45, 0.5, 0.1, 0.08)
+    v_all, reaction = v.copy(), np.zeros(6)
+    ig.apply_prescribed(v_all, v.copy(), x, x0, mass, *args, node, dof, vad, curve, sf, birth, death, ptr, cx, cy,
+                        reaction)
+    for k in range(6):
+        v_one, r_one = v.copy(), np.zeros(1)
+        one = slice(k, k + 1)
+        ig.apply_prescribed(v_one, v.copy(), x, x0, mass, *args, node[one], dof[one], vad[one], curve[one], sf[one],
+                            birth[one], death[one], ptr, cx, cy, r_one)
+        assert v_all[node[k], dof[k]] == v_one[node[k], dof[k]] and reaction[k] == r_one[0]
+    u_new = sf[2] * (2.0 - (0.5 - 0.4) / 0.6)  # curve 0 at t_new = 0.5
+    assert v_all[2, 2] == pytest.approx((x0[2, 2] + u_new - x[2, 2]) / 0.1, rel=1e-12)
+
+
 def test_joint_forces_reference():
     # reference: f = k (x_b - x_a) + c (v_b - v_a) on a, -f on b; energy 1/2 k |d|^2
     x, v = RNG.standard_normal((2, 6, 3))

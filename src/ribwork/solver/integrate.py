@@ -218,19 +218,29 @@ def apply_prescribed(v, vprev, x, x0, mass, t_mid, t_new, dt, dt_prev, pm_node, 
     dt_avg = 0.5 * (dt_prev + dt)
     w_before = 0.0
     w_after = 0.0
+    # a node set's entries share one curve: its value at t_mid (VAD 0, 1) and at t_new (VAD 2) is looked up once
+    # per run of entries with the same curve
+    curve_mid, value_mid = -1, 0.0
+    curve_new, value_new = -1, 0.0
     for k in range(pm_node.shape[0]):
         if t_mid < pm_birth[k] or t_mid > pm_death[k]:
             reaction[k] = 0.0
             continue
         n, c = pm_node[k], pm_dof[k]
         free = v[n, c]
-        if pm_vad[k] == 0:
-            target = pm_sf[k] * curve_value(pm_curve[k], t_mid, curve_ptr, curve_x, curve_y)
-        elif pm_vad[k] == 1:
-            target = vprev[n, c] + pm_sf[k] * curve_value(pm_curve[k], t_mid, curve_ptr, curve_x, curve_y) * dt_avg
+        if pm_vad[k] == 0 or pm_vad[k] == 1:
+            if pm_curve[k] != curve_mid:
+                curve_mid = pm_curve[k]
+                value_mid = curve_value(curve_mid, t_mid, curve_ptr, curve_x, curve_y)
+            if pm_vad[k] == 0:
+                target = pm_sf[k] * value_mid
+            else:
+                target = vprev[n, c] + pm_sf[k] * value_mid * dt_avg
         else:
-            u_target = pm_sf[k] * curve_value(pm_curve[k], t_new, curve_ptr, curve_x, curve_y)
-            target = (x0[n, c] + u_target - x[n, c]) / dt
+            if pm_curve[k] != curve_new:
+                curve_new = pm_curve[k]
+                value_new = curve_value(curve_new, t_new, curve_ptr, curve_x, curve_y)
+            target = (x0[n, c] + pm_sf[k] * value_new - x[n, c]) / dt
         v[n, c] = target
         r = 0.0
         if dt_avg > 0.0:
