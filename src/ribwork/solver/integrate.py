@@ -33,6 +33,33 @@ def serial_twin(kernel):
     return njit(cache=True)(twin)
 
 
+@njit(cache=True, inline="always")
+def _node_sum3(fe_flat, node_ptr, node_slot, n):
+    """The sums of columns 0-2 of the rows of ``fe_flat`` incident to node ``n`` (in CSR order)."""
+    a0 = a1 = a2 = 0.0
+    for k in range(node_ptr[n], node_ptr[n + 1]):
+        s = node_slot[k]
+        a0 += fe_flat[s, 0]
+        a1 += fe_flat[s, 1]
+        a2 += fe_flat[s, 2]
+    return a0, a1, a2
+
+
+@njit(cache=True, inline="always")
+def _node_sum6(fe_flat, node_ptr, node_slot, n):
+    """The sums of columns 0-5 of the rows of ``fe_flat`` incident to node ``n`` (in CSR order)."""
+    a0 = a1 = a2 = b0 = b1 = b2 = 0.0
+    for k in range(node_ptr[n], node_ptr[n + 1]):
+        s = node_slot[k]
+        a0 += fe_flat[s, 0]
+        a1 += fe_flat[s, 1]
+        a2 += fe_flat[s, 2]
+        b0 += fe_flat[s, 3]
+        b1 += fe_flat[s, 4]
+        b2 += fe_flat[s, 5]
+    return a0, a1, a2, b0, b1, b2
+
+
 @njit(cache=True, parallel=True)
 def gather_forces(fe_flat, node_ptr, node_slot, f):
     """f[n] = sum of element nodal forces incident to node n.
@@ -40,14 +67,7 @@ def gather_forces(fe_flat, node_ptr, node_slot, f):
     ``fe_flat`` (n_el * nen, 3); ``node_ptr`` (n_nodes + 1,) and ``node_slot`` (n_el * nen,) are the
     node -> (element, local node) incidence in CSR form (slot = e * nen + local); ``f`` (n_nodes, 3)."""
     for n in prange(f.shape[0]):
-        fx = 0.0
-        fy = 0.0
-        fz = 0.0
-        for k in range(node_ptr[n], node_ptr[n + 1]):
-            s = node_slot[k]
-            fx += fe_flat[s, 0]
-            fy += fe_flat[s, 1]
-            fz += fe_flat[s, 2]
+        fx, fy, fz = _node_sum3(fe_flat, node_ptr, node_slot, n)
         f[n, 0] = fx
         f[n, 1] = fy
         f[n, 2] = fz
@@ -59,21 +79,49 @@ def gather_forces_moments(fe_flat, node_ptr, node_slot, f, mom):
 
     ``fe_flat`` (n_el * nen, 6); CSR as in :func:`gather_forces`."""
     for n in prange(f.shape[0]):
-        a0 = a1 = a2 = b0 = b1 = b2 = 0.0
-        for k in range(node_ptr[n], node_ptr[n + 1]):
-            s = node_slot[k]
-            a0 += fe_flat[s, 0]
-            a1 += fe_flat[s, 1]
-            a2 += fe_flat[s, 2]
-            b0 += fe_flat[s, 3]
-            b1 += fe_flat[s, 4]
-            b2 += fe_flat[s, 5]
+        a0, a1, a2, b0, b1, b2 = _node_sum6(fe_flat, node_ptr, node_slot, n)
         f[n, 0] += a0
         f[n, 1] += a1
         f[n, 2] += a2
         mom[n, 0] = b0
         mom[n, 1] = b1
         mom[n, 2] = b2
+
+
+@njit(cache=True, parallel=True)
+def gather_solid_shell(fe_flat, node_ptr, node_slot, sfe_flat, snode_ptr, snode_slot, f, mom):
+    """f[n] = incident hexahedron forces + incident shell forces, mom[n] = incident shell moments, in one pass over
+    the nodes: the result of :func:`gather_forces` followed by :func:`gather_forces_moments` to the last bit (each
+    sum is taken in the same order and the shells' sum is added to the hexahedra's once), without writing ``f``
+    and reading it back.
+
+    ``fe_flat`` (n_hex * 8, 3) with the CSR ``node_ptr``, ``node_slot``; ``sfe_flat`` (n_shell * 4, 6) with
+    ``snode_ptr``, ``snode_slot`` (as :func:`incidence_csr` builds them)."""
+    for n in prange(f.shape[0]):
+        fx, fy, fz = _node_sum3(fe_flat, node_ptr, node_slot, n)
+        a0, a1, a2, b0, b1, b2 = _node_sum6(sfe_flat, snode_ptr, snode_slot, n)
+        f[n, 0] = fx + a0
+        f[n, 1] = fy + a1
+        f[n, 2] = fz + a2
+        mom[n, 0] = b0
+        mom[n, 1] = b1
+        mom[n, 2] = b2
+
+
+@njit(cache=True, parallel=True)
+def add_shell_nodal(s_nodal, f, mom):
+    """f[n] += the shells' nodal forces s_nodal[n, 0:3], mom[n] = their moments s_nodal[n, 3:6], and ``s_nodal``
+    zeroed for the next step: what :func:`gather_forces_moments` does with forces the shell kernel added up per
+    node itself (``shell_bt_forces(..., scatter_to=s_nodal)``)."""
+    for n in prange(f.shape[0]):
+        f[n, 0] += s_nodal[n, 0]
+        f[n, 1] += s_nodal[n, 1]
+        f[n, 2] += s_nodal[n, 2]
+        mom[n, 0] = s_nodal[n, 3]
+        mom[n, 1] = s_nodal[n, 4]
+        mom[n, 2] = s_nodal[n, 5]
+        for c in range(6):
+            s_nodal[n, c] = 0.0
 
 
 def incidence_csr(conn: np.ndarray, n_nodes: int) -> tuple[np.ndarray, np.ndarray]:
@@ -170,19 +218,29 @@ def apply_prescribed(v, vprev, x, x0, mass, t_mid, t_new, dt, dt_prev, pm_node, 
     dt_avg = 0.5 * (dt_prev + dt)
     w_before = 0.0
     w_after = 0.0
+    # a node set's entries share one curve: its value at t_mid (VAD 0, 1) and at t_new (VAD 2) is looked up once
+    # per run of entries with the same curve
+    curve_mid, value_mid = -1, 0.0
+    curve_new, value_new = -1, 0.0
     for k in range(pm_node.shape[0]):
         if t_mid < pm_birth[k] or t_mid > pm_death[k]:
             reaction[k] = 0.0
             continue
         n, c = pm_node[k], pm_dof[k]
         free = v[n, c]
-        if pm_vad[k] == 0:
-            target = pm_sf[k] * curve_value(pm_curve[k], t_mid, curve_ptr, curve_x, curve_y)
-        elif pm_vad[k] == 1:
-            target = vprev[n, c] + pm_sf[k] * curve_value(pm_curve[k], t_mid, curve_ptr, curve_x, curve_y) * dt_avg
+        if pm_vad[k] == 0 or pm_vad[k] == 1:
+            if pm_curve[k] != curve_mid:
+                curve_mid = pm_curve[k]
+                value_mid = curve_value(curve_mid, t_mid, curve_ptr, curve_x, curve_y)
+            if pm_vad[k] == 0:
+                target = pm_sf[k] * value_mid
+            else:
+                target = vprev[n, c] + pm_sf[k] * value_mid * dt_avg
         else:
-            u_target = pm_sf[k] * curve_value(pm_curve[k], t_new, curve_ptr, curve_x, curve_y)
-            target = (x0[n, c] + u_target - x[n, c]) / dt
+            if pm_curve[k] != curve_new:
+                curve_new = pm_curve[k]
+                value_new = curve_value(curve_new, t_new, curve_ptr, curve_x, curve_y)
+            target = (x0[n, c] + pm_sf[k] * value_new - x[n, c]) / dt
         v[n, c] = target
         r = 0.0
         if dt_avg > 0.0:
