@@ -227,6 +227,9 @@ def test_run_on_the_spring_writes_the_stiffness_and_the_coupling(tmp_path):
     # 3 % strain at most: the true-stress spring's slope over the window is k within 3 %
     assert row["stiffness_N_per_mm"] == pytest.approx(1000.0 * k, rel=0.03)
     assert row["fit_to_mm"] == pytest.approx(0.8 * row["displacement_mm"])
+    # the spring's own resisting force, from its stored energy, has the plate's slope; little goes into motion
+    assert row["internal_energy_stiffness_N_per_mm"] == pytest.approx(row["stiffness_N_per_mm"], rel=0.03)
+    assert abs(row["kinetic_force_in_fit_kN"]) <= 0.05 * row["final_force_kN"]
     pattern = pd.read_csv(out / "coupling.csv").set_index("landmark")
     # the top face moves with the segment: the plate's travel less the penalty's sink (no start gap here)
     assert 0.95 * row["displacement_mm"] <= pattern.loc["corner", "along_load_mm"] <= row["displacement_mm"]

@@ -8,7 +8,9 @@ from it.
 * ``summary.csv``: one row: cycles, time steps, wall and CPU time, seconds per simulated ms, the travel reached
   and the target, the force there (the mean over the samples within ``final_window`` of the last travel: the
   penalty contact's force chatters from sample to sample), the stiffness (N/mm: the least-squares slope of force on
-  travel between ``fit_low`` and ``fit_high`` of the travel reached, the window stated in mm, with its r^2), the
+  travel between ``fit_low`` and ``fit_high`` of the travel reached, the window stated in mm, with its r^2; beside
+  it the slope of the structure's own resisting force, d(internal energy) / d(travel), over the same window, and
+  the mean force that went into kinetic energy there), the
   largest balance error, the kinetic / internal energy (its largest after the ramp, and the travel from which it
   stays under ``kinetic_limit``: the run is quasi-static when that comes before the stiffness window; see
   :mod:`ribwork.models.quasi_static`), the added mass (kg and as a fraction of the model's mass: the lumped nodal masses before scaling), whether the run
@@ -77,6 +79,31 @@ def fit_stiffness(curve: pd.DataFrame, low: float, high: float) -> dict:
         total = float(((y - y.mean()) ** 2).sum())
         out.update(stiffness_N_per_mm=1000.0 * float(slope),
                    fit_r2=1.0 - float((residual ** 2).sum()) / total if total > 0 else math.nan)
+    return out
+
+
+def internal_energy_stiffness(energies: pd.DataFrame, curve: pd.DataFrame, low_mm: float, high_mm: float) -> dict:
+    """The structure's own resisting force, without the kinetic energy the plate also feeds: d(internal +
+    hourglass energy) / d(travel) along the loading branch, and the least-squares slope (N/mm) of that force between
+    ``low_mm`` and ``high_mm``, the same window as the plate force's fit. A quasi-static run gives the plate's
+    stiffness; the difference between the two is what the specimen's motion adds to the plate force (work into
+    kinetic energy, by the power balance F v = dU/dt + dK/dt). Also the mean of the plate force less that force
+    over the window, in kN."""
+    out = {"internal_energy_stiffness_N_per_mm": math.nan, "kinetic_force_in_fit_kN": math.nan}
+    if len(energies) < 3 or len(curve) < 3:
+        return out
+    travel = np.interp(energies["time"].to_numpy(float), curve["time_ms"].to_numpy(float),
+                       curve["displacement_mm"].to_numpy(float))
+    rising = np.r_[True, np.diff(np.maximum.accumulate(travel)) > 0]
+    d = travel[rising]
+    stored = (energies["internal"] + energies["hourglass"]).to_numpy(float)[rising]
+    inside = (d >= low_mm) & (d <= high_mm)
+    if inside.sum() < 3 or np.ptp(d[inside]) <= 0:
+        return out
+    resisting = np.gradient(stored, d)  # J/mm = kN
+    plate = np.interp(d[inside], curve["displacement_mm"].to_numpy(float), curve["force_kN"].to_numpy(float))
+    out["internal_energy_stiffness_N_per_mm"] = 1000.0 * float(np.polyfit(d[inside], resisting[inside], 1)[0])
+    out["kinetic_force_in_fit_kN"] = float(np.mean(plate - resisting[inside]))
     return out
 
 
@@ -191,6 +218,7 @@ def run_ribcage_loading(loading_deck, site_csv, curve_csv, energies_csv, summary
            "peak_force_kN": float(curve["force_kN"].max()),
            "largest_force_across_kN": float(curve["force_across_kN"].max()),
            **stiffness,
+           **internal_energy_stiffness(energies, curve, stiffness["fit_from_mm"], stiffness["fit_to_mm"]),
            "fit_rule": (f"least-squares slope of force on plate travel between {loading.fit_low:g} and "
                         f"{loading.fit_high:g} of the travel reached"),
            "internal_J": float(energies["internal"].iloc[-1]) if len(energies) else math.nan,
