@@ -226,6 +226,21 @@ rule findings_rib_ring:
     script:
         CALL
 
+rule findings_ribcage:
+    input:
+        study_csv=rules.ribcage_loading_report.output.study_csv,
+    output:
+        **findings_output("ribcage"),
+    params:
+        **ribwork_call("ribwork.report.findings:ribcage_findings"),
+    log:
+        "logs/report/findings_ribcage.log",
+    benchmark:
+        "benchmarks/report/findings_ribcage.tsv"
+    script:
+        CALL
+
+
 rule findings_experiments:
     input:
         summary_csv=rules.experiment_summary.output.summary_csv,
@@ -297,6 +312,24 @@ rule report_tables_rib_ring:
         "benchmarks/report/tables_rib_ring.tsv"
     script:
         CALL
+
+rule report_tables_ribcage:
+    input:
+        study_csv=rules.ribcage_loading_report.output.study_csv,
+        added_mass_csv=rules.ribcage_loading_report.output.added_mass_csv,
+    output:
+        setup_out=f"{REPORT_TABLES_DIR}/ribcage_setup.csv",
+        summary_out=f"{REPORT_TABLES_DIR}/ribcage_summary.csv",
+        added_mass_out=f"{REPORT_TABLES_DIR}/ribcage_added_mass.csv",
+    params:
+        **ribwork_call("ribwork.report.tables:ribcage_tables"),
+    log:
+        "logs/report/tables_ribcage.log",
+    benchmark:
+        "benchmarks/report/tables_ribcage.tsv"
+    script:
+        CALL
+
 
 rule report_tables_meshing:
     input:
@@ -398,6 +431,31 @@ FINDINGS_CHAPTERS = ["workflow", "geometry", "meshing", "thickness", "model", "s
 INTRO_CHAPTERS = ["geometry", "meshing", "thickness", "model", "solver", "experiments", "rib_segment", "rib_ring",
                   "data"]
 
+# Chapters a configuration switches on (report/<name>.md, left out of report/_toc.yml): each is put into the
+# table of contents after the chapter named, with its Findings box and its tables (its stage adds its own
+# outputs to REPORT_STAGE_INPUTS under the same switch).
+OPTIONAL_CHAPTERS = [("ribcage", "rib_ring")] if REPORT_SETTINGS.ribcage_loading else []
+OPTIONAL_CHAPTER_INPUTS = [*rules.report_tables_ribcage.output] if REPORT_SETTINGS.ribcage_loading else []
+for _chapter, _after in OPTIONAL_CHAPTERS:
+    FINDINGS_CHAPTERS.insert(FINDINGS_CHAPTERS.index(_after) + 1, _chapter)
+    INTRO_CHAPTERS.insert(INTRO_CHAPTERS.index(_after) + 1, _chapter)
+
+
+rule report_toc:
+    input:
+        book_toc=str(REPO_DIR / "report" / "_toc.yml"),
+    output:
+        toc_yml="results/report/_toc.yml",
+    params:
+        **ribwork_call("ribwork.report.book:write_toc"),
+        chapters=[list(pair) for pair in OPTIONAL_CHAPTERS],
+    log:
+        "logs/report/toc.log",
+    benchmark:
+        "benchmarks/report/toc.tsv"
+    script:
+        CALL
+
 
 rule findings_intro:
     input:
@@ -425,7 +483,9 @@ rule report:
                         *rules.report_tables_geometry.output, *rules.report_tables_rib_shapes.output,
                         *rules.report_tables_rib_segment.output, *rules.report_tables_rib_ring.output,
                         *rules.report_tables_meshing.output,
-                        *rules.report_tables_thickness.output, *rules.report_tables_solver.output],
+                        *rules.report_tables_thickness.output, *rules.report_tables_solver.output,
+                        *OPTIONAL_CHAPTER_INPUTS],
+        **({"toc_yml": rules.report_toc.output.toc_yml} if OPTIONAL_CHAPTERS else {}),
     output:
         index_html="report/_build/html/index.html",
     params:

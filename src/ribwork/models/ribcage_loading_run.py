@@ -120,12 +120,13 @@ def added_mass_by_part(sim, model) -> pd.DataFrame:
 
 def run_ribcage_loading(loading_deck, site_csv, curve_csv, energies_csv, summary_csv, coupling_csv, added_mass_csv,
                         site=None,
-                        settings: dict | ModelSettings | None = None, threads: int = 1) -> dict:
+                        settings: dict | ModelSettings | None = None, threads: int = 1, states_pvd=None) -> dict:
     """Run the point-loading deck ``loading_deck`` of site ``site`` (its site file ``site_csv``, from the deck
     rule; None: the site the file names) into the folder
-    of ``curve_csv`` (solver files in ``run/``) and write the five outputs (see the module). Returns the summary
-    row; raises the solver's :class:`~ribwork.errors.SimulationError` after writing them when the run went
-    unstable."""
+    of ``curve_csv`` (solver files in ``run/``) and write the five outputs (see the module). ``states_pvd``: where
+    the rule declares the VTU states' index (it must be ``run/d3plot.pvd``, where the solver writes it). Returns
+    the summary row; raises the solver's :class:`~ribwork.errors.SimulationError` after writing them when the run
+    went unstable."""
     settings = ModelSettings.from_config(settings)
     loading = settings.ribcage_loading
     from ribwork.solver.deck import read_deck
@@ -141,6 +142,9 @@ def run_ribcage_loading(loading_deck, site_csv, curve_csv, energies_csv, summary
             raise RibworkInputError(f"{site_csv}: no column '{column}'; rebuild the deck (rule ribcage_loading_deck)")
     normal = site[["nx", "ny", "nz"]].to_numpy(float)
     run_dir = Path(curve_csv).parent / "run"
+    if states_pvd is not None and Path(states_pvd).resolve() != (run_dir / "d3plot.pvd").resolve():
+        raise RibworkInputError(f"states_pvd {states_pvd}: the solver writes the VTU states' index to "
+                                f"{run_dir / 'd3plot.pvd'}; declare that path")
     model = read_deck(loading_deck)
     sim = Simulation(model, threads=threads)
     error = None
@@ -203,4 +207,7 @@ def run_ribcage_loading(loading_deck, site_csv, curve_csv, energies_csv, summary
     log.info("ribcage loading run: %s", row)
     if error is not None:
         raise error
+    if states_pvd is not None and not Path(states_pvd).exists():
+        raise SimulationError(f"{states_pvd}: the run wrote no VTU states (the deck has no *DATABASE_BINARY_D3PLOT); "
+                              "rebuild the deck with 'snapshots' >= 1")
     return row

@@ -27,13 +27,41 @@ def stage_book_sources(sources: list[str], book_src: str | Path, book_dir: str |
     return book_dir
 
 
-def build_book(sources: list[str], chapter_inputs: list[str], book_src: str, book_dir: str, index_html: str) -> None:
+def write_toc(book_toc: str, chapters: list, toc_yml: str) -> None:
+    """Write ``toc_yml``: the book's table of contents ``book_toc`` with the optional ``chapters`` inserted, each a
+    pair (chapter file without ``.md``, the chapter it follows): the chapters the configuration switched on.
+
+    The book builds only the files its table of contents lists, so a chapter left out is not built at all."""
+    import yaml
+
+    from ribwork.atomic import write_text
+
+    toc = yaml.safe_load(Path(book_toc).read_text(encoding="utf-8"))
+    entries = list(toc.get("chapters", [])) if isinstance(toc, dict) else []
+    for chapter, after in chapters:
+        files = [entry.get("file") for entry in entries]
+        if chapter in files:
+            raise RibworkInputError(f"{book_toc}: lists '{chapter}' already; an optional chapter stays out of the "
+                                    "book's own table of contents (the configuration adds it)")
+        if after not in files:
+            raise RibworkInputError(f"{book_toc}: no chapter '{after}' to put '{chapter}' after; list it under "
+                                    "'chapters' or name another one")
+        entries.insert(files.index(after) + 1, {"file": chapter})
+    toc["chapters"] = entries
+    write_text(toc_yml, "# written by ribwork.report.book.write_toc: the book's _toc.yml with the chapters the "
+                        "configuration switched on\n" + yaml.safe_dump(toc, sort_keys=False))
+
+
+def build_book(sources: list[str], chapter_inputs: list[str], book_src: str, book_dir: str, index_html: str,
+               toc_yml: str | None = None) -> None:
     """Run ``jupyter-book build --builder html -W -n --keep-going`` on the staged ``sources``
     (chapters, table of contents, book configuration, stylesheets).
 
     ``chapter_inputs``: the results files the chapters include (tables, figures, findings); each
     must exist, or the build stops naming it before Jupyter Book runs. Warnings are errors (a
-    missing figure or a dangling reference fails the build).
+    missing figure or a dangling reference fails the build). ``toc_yml``: a table of contents
+    written by :func:`write_toc` (the book's own with the optional chapters the configuration
+    switched on) to build instead of the book's ``_toc.yml``.
     """
     missing = [path for path in chapter_inputs if not Path(path).exists()]
     if missing:
@@ -44,6 +72,8 @@ def build_book(sources: list[str], chapter_inputs: list[str], book_src: str, boo
     jb = Path(sys.executable).with_name("jupyter-book")
     command = [str(jb) if jb.exists() else "jupyter-book", "build", "--builder", "html",
                "-W", "-n", "--keep-going", str(book)]
+    if toc_yml is not None:
+        command[-1:-1] = ["--toc", str(Path(toc_yml).resolve())]
     build_dir = book / "_build"
     if build_dir.exists():
         # A stale build could hide a missing page; start clean.

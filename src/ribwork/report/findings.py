@@ -400,3 +400,46 @@ def rib_ring_findings(sensitivity_csv: str, rate_check_csv: str, findings_md: st
                             f"on one thread, against the target of {max_cpu_seconds:g} s",
                             bool(float(base["cpu_seconds"]) <= max_cpu_seconds)))
     write_findings("rib_ring", "Rib-ring validation and sensitivity", findings, findings_md, findings_json)
+
+
+def ribcage_findings(study_csv: str, findings_md: str, findings_json: str) -> None:
+    """The whole-ribcage point loading: per site its stiffness beside the intact-cadaver range (no target: the
+    eviscerated ribcage is a different specimen), then whether the runs reached their travel, balanced their
+    energy, stayed quasi-static and kept the ribs' added mass under its limit."""
+    study = _read_csv(study_csv, ["site", "stiffness_N_per_mm", "fit_from_mm", "fit_to_mm", "literature_low_N_per_mm",
+                                  "literature_high_N_per_mm", "reached_target", "displacement_mm", "depth_fraction",
+                                  "target_displacement_mm", "max_balance_error", "energy_tolerance",
+                                  "max_kinetic_over_internal", "kinetic_limit", "ribs_added_mass_fraction",
+                                  "rib_added_mass_limit"])
+
+    def yes(column):
+        return study[column].astype(str).str.lower().eq("true")
+
+    findings = []
+    for r in study.itertuples():
+        k = float(r.stiffness_N_per_mm)
+        findings.append(Finding(f"Stiffness at the {r.site.replace('_', ' ')}",
+                                f"{k:.3g} N/mm" if k == k else "no value (too few samples to fit)",
+                                f"(fitted from {r.fit_from_mm:.3g} to {r.fit_to_mm:.3g} mm of plate travel) beside the "
+                                f"{r.literature_low_N_per_mm:g}-{r.literature_high_N_per_mm:g} N/mm of intact cadavers "
+                                "(Cavanaugh et al. 1988), a different specimen from an eviscerated ribcage"))
+    reached = int(yes("reached_target").sum())
+    fractions = "/".join(f"{100 * f:g}" for f in sorted(set(study["depth_fraction"].astype(float))))
+    findings.append(Finding(f"Runs reaching {fractions} % of the chest depth", _count(reached, len(study)),
+                            "(" + ", ".join(f"{r.displacement_mm:.3g} of {r.target_displacement_mm:.3g} mm"
+                                            for r in study.itertuples()) + ")", reached == len(study)))
+    worst = float(study["max_balance_error"].max())
+    findings.append(Finding("Energy balance error, largest", f"{100 * worst:.2g} %",
+                            f"against the limit {100 * float(study['energy_tolerance'].max()):g} %",
+                            bool(worst <= float(study["energy_tolerance"].min()))))
+    kinetic = study["max_kinetic_over_internal"].astype(float)
+    limit = float(study["kinetic_limit"].min())
+    findings.append(Finding("Kinetic / internal energy after the ramp, largest",
+                            f"{100 * kinetic.max():.3g} %" if kinetic.notna().all()
+                            else "no value (a run ended inside the ramp)", f"against the limit {100 * limit:g} %",
+                            bool(kinetic.notna().all() and kinetic.max() <= limit)))
+    ribs = float(study["ribs_added_mass_fraction"].max())
+    findings.append(Finding("Mass added to the ribs by mass scaling, largest", f"{100 * ribs:.3g} % of their mass",
+                            f"against the limit {100 * float(study['rib_added_mass_limit'].min()):g} %",
+                            bool(ribs <= float(study["rib_added_mass_limit"].min()))))
+    write_findings("ribcage", "Whole-ribcage loading", findings, findings_md, findings_json)

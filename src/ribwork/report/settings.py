@@ -27,6 +27,9 @@ class ReportSettings(SectionSettings):
 
     title: str = "ribwork: a 50th-percentile-male ribcage with variable rib cortical thickness"
     render_width: int = 1600  # pixels of the rendered 3-D views
+    # the whole-ribcage loading chapter: its sites' runs (models.ribcage_loading.sites), figures and tables join
+    # the book and `all` (hours per site on one thread, so off unless a configuration asks for it)
+    ribcage_loading: bool = False
     cluster_projection: ClusterProjectionSettings = field(default_factory=ClusterProjectionSettings)
 
     def check(self, where: str = "configuration section 'report'") -> None:

@@ -274,3 +274,41 @@ def rib_ring_tables(sensitivity_csv: str, rate_check_csv: str, sensitivity_out: 
     if "force_change_vs_baseline" in check:
         out["force change (%)"] = (100 * check["force_change_vs_baseline"]).round(2)
     write_csv(rate_check_out, out)
+
+
+def ribcage_tables(study_csv: str, added_mass_csv: str, setup_out: str, summary_out: str,
+                   added_mass_out: str) -> None:
+    """The whole-ribcage point loading as the chapter shows it: the set-up per site, the runs' summary and the
+    mass scaling's added mass per part group."""
+    study = pd.read_csv(study_csv, keep_default_na=False, na_values=[""])
+    site = study["site"].str.replace("_", " ")
+    write_csv(setup_out, pd.DataFrame({
+        "site": site, "region": study["region"], "rib level": study["rib_level"],
+        "chest depth (mm)": study["chest_depth_mm"].round(1),
+        "depth measured to": study["depth_vertebra"].str.replace("vertebra_", "vertebra "),
+        "target travel (mm)": study["target_displacement_mm"].round(2),
+        "share of the depth (%)": (100 * study["depth_fraction"]).round(1),
+        "time scale": study["time_scale"], "plate speed (mm/ms)": study["speed_mm_per_ms"],
+        "test speed (mm/s)": (1000 * study["speed_mm_per_ms"] / study["time_scale"]).round(3),
+        "speed ramp (ms)": study["ramp_time_ms"], "target reached at (ms)": study["end_time_ms"].round(2),
+        "sphere radius (mm)": study["sphere_radius_mm"], "segment base radius (mm)": study["footprint_radius_mm"]}))
+    write_csv(summary_out, pd.DataFrame({
+        "site": site, "run to (ms)": study["simulated_ms"].round(3),
+        "travel reached (mm)": study["displacement_mm"].map(lambda v: f"{v:.3g}"),
+        "target (mm)": study["target_displacement_mm"].round(2), "target reached": _yes_no(study["reached_target"]),
+        "final force (N)": (1000 * study["final_force_kN"]).map(lambda v: f"{v:.3g}"),
+        "stiffness (N/mm)": study["stiffness_N_per_mm"].map(lambda v: f"{v:.3g}"),
+        "fitting window (mm)": [f"{a:.3g}-{b:.3g}" for a, b in zip(study["fit_from_mm"], study["fit_to_mm"])],
+        "fit r²": study["fit_r2"].round(4),
+        "intact cadavers, Cavanaugh 1988 (N/mm)": [f"{a:g}-{b:g}" for a, b in zip(
+            study["literature_low_N_per_mm"], study["literature_high_N_per_mm"])],
+        "energy balance error, largest (%)": (100 * study["max_balance_error"]).round(3),
+        "kinetic / internal after the ramp, largest (%)": (100 * study["max_kinetic_over_internal"]).round(2),
+        "kinetic / internal at the end (%)": (100 * study["final_kinetic_over_internal"]).round(2),
+        "quasi-static": _yes_no(study["quasi_static"]), "stable": _yes_no(study["stable"]),
+        "cycles": study["cycles"], "CPU (s)": study["cpu_seconds"].round(0), "threads": study["threads"]}))
+    added = pd.read_csv(added_mass_csv)
+    write_csv(added_mass_out, pd.DataFrame({
+        "site": added["site"].str.replace("_", " "), "part group": added["group"],
+        "mass (g)": (1000 * added["mass_kg"]).round(2), "added mass (g)": (1000 * added["added_mass_kg"]).round(3),
+        "added (% of the group's mass)": (100 * added["added_fraction"]).round(3)}))

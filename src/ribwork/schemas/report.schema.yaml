@@ -12,6 +12,14 @@ properties:
     minimum: 400
     description: Width in pixels of the rendered 3-D views.
     default: 1600
+  ribcage_loading:
+    type: boolean
+    description: >-
+      Add the whole-ribcage loading chapter to the book: the point-loading runs of the sites in
+      models.ribcage_loading.sites, their figures and tables become inputs of the book (and so of
+      `all`). Hours per site on one thread, so off by default (overlay
+      workflow/config/ribcage_loading.yaml).
+    default: false
   cluster_projection:
     type: object
     description: >-
