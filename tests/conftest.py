@@ -117,7 +117,7 @@ TIMED_RESULTS = (
     "results/studies/rib_ring/morris.md",  # the global study's numbers, the runs' CPU time among them
     "results/studies/ribcage/*/summary.csv",  # each whole-ribcage loading run's wall and CPU time
     "results/studies/ribcage/study.csv", "results/studies/ribcage/numbers.md",  # the same times, per site
-    "results/report/tables/ribcage_summary.csv",  # the runs as the report shows them, CPU time among them
+    "results/report/tables/ribcage_checks.csv",  # the runs' checks as the report shows them, CPU time among them
     "results/report/tables/rib_ring_rate_check.csv",  # the check as the report shows it
     "results/report/findings/rib_ring.*",  # the baseline run's CPU seconds
     "results/models/report/numbers.md",  # the model chapter's numbers, the smoke run's seconds per ms among them

@@ -123,7 +123,7 @@ def check_chapter_tables_and_findings(study: dict, tmp_path: Path) -> None:
     from ribwork.report.tables import ribcage_tables
 
     out = study["outputs"]
-    paths = {name: tmp_path / f"{name}.csv" for name in ("setup_out", "summary_out", "added_mass_out")}
+    paths = {name: tmp_path / f"{name}.csv" for name in ("setup_out", "summary_out", "checks_out", "added_mass_out")}
     ribcage_tables(out["study_csv"], out["added_mass_csv"], **paths)
     row = pd.read_csv(out["study_csv"]).iloc[0]
     shown = pd.read_csv(paths["summary_out"]).iloc[0]
@@ -131,7 +131,9 @@ def check_chapter_tables_and_findings(study: dict, tmp_path: Path) -> None:
     assert float(shown["travel reached (mm)"]) == pytest.approx(row["displacement_mm"], rel=5e-3)
     assert float(shown["final force (N)"]) == pytest.approx(1000 * row["final_force_kN"], rel=5e-3)
     assert shown["target reached"] == "no" and shown["intact cadavers, Cavanaugh 1988 (N/mm)"] == "6-10"
-    assert shown["energy balance error, largest (%)"] == pytest.approx(100 * row["max_balance_error"], abs=1e-3)
+    checks = pd.read_csv(paths["checks_out"]).iloc[0]
+    assert checks["energy balance error, largest (%)"] == pytest.approx(100 * row["max_balance_error"], abs=1e-3)
+    assert checks["CPU (s)"] == pytest.approx(row["cpu_seconds"], abs=0.5) and checks["quasi-static"] == "no"
     setup = pd.read_csv(paths["setup_out"]).iloc[0]
     assert setup["chest depth (mm)"] == pytest.approx(row["chest_depth_mm"], abs=0.05)
     assert setup["test speed (mm/s)"] == pytest.approx(2.0)

@@ -320,6 +320,7 @@ rule report_tables_ribcage:
     output:
         setup_out=f"{REPORT_TABLES_DIR}/ribcage_setup.csv",
         summary_out=f"{REPORT_TABLES_DIR}/ribcage_summary.csv",
+        checks_out=f"{REPORT_TABLES_DIR}/ribcage_checks.csv",
         added_mass_out=f"{REPORT_TABLES_DIR}/ribcage_added_mass.csv",
     params:
         **ribwork_call("ribwork.report.tables:ribcage_tables"),

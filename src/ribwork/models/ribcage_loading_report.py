@@ -204,7 +204,7 @@ def deformed_figure(model, states_pvd, site: pd.Series, png) -> dict:
     norm = plt.Normalize(0.0, top if top > 0 else 1.0)
     extent = np.ptp(faces.reshape(-1, 3), axis=0)
     widths = [extent[a] / extent[b] for a, b, *_rest in VIEWS]
-    fig, axes = plt.subplots(1, 3, figsize=(4.6 * sum(widths) + 2.5, 6.0), gridspec_kw={"width_ratios": widths})
+    fig, axes = plt.subplots(1, 3, figsize=(4.6 * sum(widths) + 2.5, 5.0), gridspec_kw={"width_ratios": widths})
     for ax, view in zip(axes, VIEWS):
         order = _painted(faces, view)
         collection = PolyCollection(faces[order][:, :, [view[0], view[1]]], array=value[order], cmap="viridis",
@@ -336,7 +336,8 @@ def _site_lines(row: dict) -> list[str]:
                  else "no stiffness (too few samples in the fitting window)")
     verdict = ("inside" if row["within_literature"] else "outside") if np.isfinite(k) else "not comparable with"
     lines = [f"- **{row['site'].replace('_', ' ')}** ({row['region']}): chest depth {row['chest_depth_mm']:.1f} mm "
-             f"(to {str(row['depth_vertebra']).replace('_', ' ')}), target travel {row['target_displacement_mm']:.2f} mm "
+             f"(to {str(row['depth_vertebra']).replace('_', ' ')}), target travel "
+             f"{row['target_displacement_mm']:.2f} mm "
              f"({100 * row['depth_fraction']:g} %), reached **{row['displacement_mm']:.3g} mm** "
              f"({'target reached' if row['reached_target'] else 'target not reached'}) in "
              f"{row['simulated_ms']:.4g} ms simulated; final force {1000 * row['final_force_kN']:.3g} N.",

@@ -276,10 +276,10 @@ def rib_ring_tables(sensitivity_csv: str, rate_check_csv: str, sensitivity_out: 
     write_csv(rate_check_out, out)
 
 
-def ribcage_tables(study_csv: str, added_mass_csv: str, setup_out: str, summary_out: str,
+def ribcage_tables(study_csv: str, added_mass_csv: str, setup_out: str, summary_out: str, checks_out: str,
                    added_mass_out: str) -> None:
-    """The whole-ribcage point loading as the chapter shows it: the set-up per site, the runs' summary and the
-    mass scaling's added mass per part group."""
+    """The whole-ribcage point loading as the chapter shows it: the set-up per site, the runs' travel, force and
+    stiffness, their energy checks and cost, and the mass scaling's added mass per part group."""
     study = pd.read_csv(study_csv, keep_default_na=False, na_values=[""])
     site = study["site"].str.replace("_", " ")
     write_csv(setup_out, pd.DataFrame({
@@ -301,8 +301,9 @@ def ribcage_tables(study_csv: str, added_mass_csv: str, setup_out: str, summary_
         "fitting window (mm)": [f"{a:.3g}-{b:.3g}" for a, b in zip(study["fit_from_mm"], study["fit_to_mm"])],
         "fit r²": study["fit_r2"].round(4),
         "intact cadavers, Cavanaugh 1988 (N/mm)": [f"{a:g}-{b:g}" for a, b in zip(
-            study["literature_low_N_per_mm"], study["literature_high_N_per_mm"])],
-        "energy balance error, largest (%)": (100 * study["max_balance_error"]).round(3),
+            study["literature_low_N_per_mm"], study["literature_high_N_per_mm"])]}))
+    write_csv(checks_out, pd.DataFrame({
+        "site": site, "energy balance error, largest (%)": (100 * study["max_balance_error"]).round(3),
         "kinetic / internal after the ramp, largest (%)": (100 * study["max_kinetic_over_internal"]).round(2),
         "kinetic / internal at the end (%)": (100 * study["final_kinetic_over_internal"]).round(2),
         "quasi-static": _yes_no(study["quasi_static"]), "stable": _yes_no(study["stable"]),
