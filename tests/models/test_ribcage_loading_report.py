@@ -123,7 +123,8 @@ def check_chapter_tables_and_findings(study: dict, tmp_path: Path) -> None:
     from ribwork.report.tables import ribcage_tables
 
     out = study["outputs"]
-    paths = {name: tmp_path / f"{name}.csv" for name in ("setup_out", "summary_out", "checks_out", "added_mass_out")}
+    paths = {name: tmp_path / f"{name}.csv" for name in ("setup_out", "timing_out", "summary_out", "checks_out",
+                                                              "added_mass_out")}
     ribcage_tables(out["study_csv"], out["added_mass_csv"], **paths)
     row = pd.read_csv(out["study_csv"]).iloc[0]
     shown = pd.read_csv(paths["summary_out"]).iloc[0]
@@ -136,7 +137,9 @@ def check_chapter_tables_and_findings(study: dict, tmp_path: Path) -> None:
     assert checks["CPU (s)"] == pytest.approx(row["cpu_seconds"], abs=0.5) and checks["quasi-static"] == "no"
     setup = pd.read_csv(paths["setup_out"]).iloc[0]
     assert setup["chest depth (mm)"] == pytest.approx(row["chest_depth_mm"], abs=0.05)
-    assert setup["test speed (mm/s)"] == pytest.approx(2.0)
+    timing = pd.read_csv(paths["timing_out"]).iloc[0]
+    assert timing["test speed (mm/s)"] == pytest.approx(2.0)
+    assert timing["target reached at (ms)"] == pytest.approx(row["end_time_ms"], abs=0.005)
     added = pd.read_csv(paths["added_mass_out"]).set_index("part group")
     assert {"ribs", "cartilages", "sternum", "intercostals"} <= set(added.index)
     ribs = added.loc["ribs"]

@@ -319,6 +319,7 @@ rule report_tables_ribcage:
         added_mass_csv=rules.ribcage_loading_report.output.added_mass_csv,
     output:
         setup_out=f"{REPORT_TABLES_DIR}/ribcage_setup.csv",
+        timing_out=f"{REPORT_TABLES_DIR}/ribcage_timing.csv",
         summary_out=f"{REPORT_TABLES_DIR}/ribcage_summary.csv",
         checks_out=f"{REPORT_TABLES_DIR}/ribcage_checks.csv",
         added_mass_out=f"{REPORT_TABLES_DIR}/ribcage_added_mass.csv",

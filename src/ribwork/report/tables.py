@@ -276,10 +276,11 @@ def rib_ring_tables(sensitivity_csv: str, rate_check_csv: str, sensitivity_out: 
     write_csv(rate_check_out, out)
 
 
-def ribcage_tables(study_csv: str, added_mass_csv: str, setup_out: str, summary_out: str, checks_out: str,
-                   added_mass_out: str) -> None:
-    """The whole-ribcage point loading as the chapter shows it: the set-up per site, the runs' travel, force and
-    stiffness, their energy checks and cost, and the mass scaling's added mass per part group."""
+def ribcage_tables(study_csv: str, added_mass_csv: str, setup_out: str, timing_out: str, summary_out: str,
+                   checks_out: str, added_mass_out: str) -> None:
+    """The whole-ribcage point loading as the chapter shows it: the set-up and the timing per site, the runs'
+    travel, force and stiffness, their energy checks and cost, and the mass scaling's added mass per part
+    group."""
     study = pd.read_csv(study_csv, keep_default_na=False, na_values=[""])
     site = study["site"].str.replace("_", " ")
     write_csv(setup_out, pd.DataFrame({
@@ -288,10 +289,12 @@ def ribcage_tables(study_csv: str, added_mass_csv: str, setup_out: str, summary_
         "depth measured to": study["depth_vertebra"].str.replace("vertebra_", "vertebra "),
         "target travel (mm)": study["target_displacement_mm"].round(2),
         "share of the depth (%)": (100 * study["depth_fraction"]).round(1),
-        "time scale": study["time_scale"], "plate speed (mm/ms)": study["speed_mm_per_ms"],
-        "test speed (mm/s)": (1000 * study["speed_mm_per_ms"] / study["time_scale"]).round(3),
-        "speed ramp (ms)": study["ramp_time_ms"], "target reached at (ms)": study["end_time_ms"].round(2),
-        "sphere radius (mm)": study["sphere_radius_mm"], "segment base radius (mm)": study["footprint_radius_mm"]}))
+        "sphere radius (mm)": study["sphere_radius_mm"], "segment base radius (mm)": study["footprint_radius_mm"],
+        "segment height (mm)": study["segment_height_mm"].round(2)}))
+    write_csv(timing_out, pd.DataFrame({
+        "site": site, "test speed (mm/s)": (1000 * study["speed_mm_per_ms"] / study["time_scale"]).round(3),
+        "time scale": study["time_scale"], "plate speed after the ramp (mm/ms)": study["speed_mm_per_ms"],
+        "speed ramp (ms)": study["ramp_time_ms"], "target reached at (ms)": study["end_time_ms"].round(2)}))
     write_csv(summary_out, pd.DataFrame({
         "site": site, "run to (ms)": study["simulated_ms"].round(3),
         "travel reached (mm)": study["displacement_mm"].map(lambda v: f"{v:.3g}"),
