@@ -156,7 +156,7 @@ def setup_figure(model, site: pd.Series, png) -> None:
                     arrowprops={"arrowstyle": "-|>", "color": "#08519c", "lw": 2.0})
         back = point - n * depth
         ax.plot([point[a], back[a]], [point[b], back[b]], "--", color="#a50f15", lw=1.2,
-                label=f"chest depth {depth:.1f} mm (to {site['depth_vertebra']})")
+                label=f"chest depth {depth:.1f} mm (to {str(site['depth_vertebra']).replace('_', ' ')})")
         ax.plot(point[a], point[b], "o", color="#a50f15", ms=4)
         _frame_axes(ax, view)
         ax.update_datalim([start[[a, b]]])
@@ -193,7 +193,8 @@ def deformed_figure(model, states_pvd, site: pd.Series, png) -> dict:
     if not quads:
         raise SimulationError(f"{state}: no quad cells (the ribcage's shells); rerun the site's run")
     quads, part = np.concatenate(quads), np.concatenate(part)
-    keep = np.array([_group(titles.get(int(p), "")) in ("ribs", "cartilages", "sternum") for p in part])
+    shown = [p for p in np.unique(part) if _group(titles.get(int(p), "")) in ("ribs", "cartilages", "sternum")]
+    keep = np.isin(part, shown)
     if not keep.any():
         raise SimulationError(f"{state}: none of its shells belongs to a rib, cartilage or sternum part of the deck")
     quads = quads[keep]
