@@ -443,6 +443,7 @@ def ribcage_loading_report(site_csvs, loading_decks, summaries, curves, coupling
         pattern = _read(lists["couplings"][i], ["landmark", "node", "magnitude_mm", "along_load_mm",
                                                 "over_plate_travel"], "site's run")
         added = _read(lists["added_masses"][i], ["part", "name", "mass_kg", "added_mass_kg"], "site's run")
+        last_state(lists["states_pvds"][i])  # refused before anything is drawn
         region = str(site["region"])
         if region not in CAVANAUGH_1988:
             raise RibworkInputError(f"{lists['site_csvs'][i]}: region {region!r} is neither 'sternum' nor 'rib'")
