@@ -31,6 +31,24 @@ def test_gather_matches_add_at():
     np.testing.assert_array_equal(f3s, f3)
 
 
+def test_fused_gather_is_the_two_gathers_bit_for_bit():
+    # hexahedra and shells sharing some nodes, some nodes of one kind only, some of none
+    conn = RNG.integers(0, 40, size=(30, 8))
+    sconn = RNG.integers(20, 60, size=(25, 4))
+    fe = RNG.standard_normal((30 * 8, 3)) * 10.0 ** RNG.integers(-8, 8, size=(30 * 8, 1))
+    sfe = RNG.standard_normal((25 * 4, 6)) * 10.0 ** RNG.integers(-8, 8, size=(25 * 4, 1))
+    ptr, slot = ig.incidence_csr(conn, 70)
+    sptr, sslot = ig.incidence_csr(sconn, 70)
+    f_ref, mom_ref = np.full((70, 3), np.nan), np.full((70, 3), np.nan)
+    ig.gather_forces(fe, ptr, slot, f_ref)
+    ig.gather_forces_moments(sfe, sptr, sslot, f_ref, mom_ref)
+    for kernel in (ig.gather_solid_shell, ig.serial_twin(ig.gather_solid_shell)):
+        f, mom = np.full((70, 3), np.nan), np.full((70, 3), np.nan)
+        kernel(fe, ptr, slot, sfe, sptr, sslot, f, mom)
+        assert f.tobytes() == f_ref.tobytes() and mom.tobytes() == mom_ref.tobytes()
+    assert np.all(f_ref[60:] == 0.0) and np.all(mom_ref[:20] == 0.0)
+
+
 def test_velocity_energy_and_position_updates():
     # reference: the central-difference formulas written with NumPy arrays
     n = 40
@@ -95,6 +113,31 @@ def test_prescribed_velocity_and_reaction():
                         np.array([1e9]), np.array([0, 2]), np.array([0.0, 1.0]), np.array([1.0, 1.0]), reaction)
     assert v[1, 1] == 3.0 and v[0, 0] == 1.0
     assert reaction[0] == pytest.approx(3.0 * (3.0 - 2.0) / 0.2)
+
+
+def test_prescribed_motions_sharing_curves_are_each_the_motion_alone():
+    # the curve value looked up once per run of entries with the same curve: every entry must get what it gets when
+    # imposed alone (bit for bit), for velocity, acceleration and displacement entries on two curves
+    x0 = RNG.standard_normal((4, 3))
+    x = x0 + 0.01 * RNG.standard_normal((4, 3))
+    v = RNG.standard_normal((4, 3))
+    mass = RNG.uniform(1, 2, 4)
+    node, dof = np.array([0, 1, 2, 3, 1, 2]), np.array([0, 1, 2, 0, 2, 0])
+    vad, curve = np.array([0, 1, 2, 2, 0, 1]), np.array([0, 0, 0, 1, 1, 0])
+    sf, birth, death = RNG.uniform(0.5, 2, 6), np.zeros(6), np.full(6, 1e9)
+    ptr, cx, cy = np.array([0, 3, 5]), np.array([0.0, 0.4, 1.0, 0.0, 1.0]), np.array([0.0, 2.0, 1.0, 1.0, -1.0])
+    args = (0.45, 0.5, 0.1, 0.08)
+    v_all, reaction = v.copy(), np.zeros(6)
+    ig.apply_prescribed(v_all, v.copy(), x, x0, mass, *args, node, dof, vad, curve, sf, birth, death, ptr, cx, cy,
+                        reaction)
+    for k in range(6):
+        v_one, r_one = v.copy(), np.zeros(1)
+        one = slice(k, k + 1)
+        ig.apply_prescribed(v_one, v.copy(), x, x0, mass, *args, node[one], dof[one], vad[one], curve[one], sf[one],
+                            birth[one], death[one], ptr, cx, cy, r_one)
+        assert v_all[node[k], dof[k]] == v_one[node[k], dof[k]] and reaction[k] == r_one[0]
+    u_new = sf[2] * (2.0 - (0.5 - 0.4) / 0.6)  # curve 0 at t_new = 0.5
+    assert v_all[2, 2] == pytest.approx((x0[2, 2] + u_new - x[2, 2]) / 0.1, rel=1e-12)
 
 
 def test_joint_forces_reference():
