@@ -88,7 +88,8 @@ def check_figures_and_tables(study: dict) -> None:
     assert not row["reached_target"] and 0 < row["displacement_mm"] < 0.01 * row["target_displacement_mm"]
     assert np.isfinite(row["stiffness_N_per_mm"]) and row["fit_from_mm"] < row["fit_to_mm"]
     failures = out["failures_md"].read_text()
-    assert "target" in failures and "no quasi-static evidence" in failures and "Every run passed" not in failures
+    assert "target" in failures and "not quasi-static" in failures and "never settled" in failures
+    assert "Every run passed" not in failures
     numbers = out["numbers_md"].read_text()
     assert f"{row['stiffness_N_per_mm']:.3g} N/mm" in numbers and "Cavanaugh" in numbers
     assert f"{row['chest_depth_mm']:.1f} mm" in numbers

@@ -45,7 +45,8 @@ AXIS_NAMES = ("x (mm, right)", "y (mm, anterior)", "z (mm, superior)")
 SUMMARY_COLUMNS = ("site", "simulated_ms", "cycles", "cpu_seconds", "wall_seconds", "threads", "target_displacement_mm",
                    "displacement_mm", "reached_target", "final_force_kN", "stiffness_N_per_mm", "fit_from_mm",
                    "fit_to_mm", "fit_r2", "fit_rule", "max_balance_error", "energy_tolerance",
-                   "max_kinetic_over_internal", "final_kinetic_over_internal", "kinetic_limit", "quasi_static",
+                   "max_kinetic_over_internal", "final_kinetic_over_internal", "kinetic_limit", "quasi_static_from_mm",
+                   "quasi_static",
                    "balanced", "stable", "status", "added_mass_kg", "model_mass_kg", "ribs_added_mass_fraction")
 SITE_COLUMNS = ("site", "region", "rib_level", "side", "node", "x_mm", "y_mm", "z_mm", "nx", "ny", "nz",
                 "chest_depth_mm", "depth_vertebra", "depth_method", "depth_fraction", "target_displacement_mm",
@@ -329,6 +330,22 @@ def _pct(value, digits: int = 3) -> str:
     return f"{100 * float(value):.{digits}g} %" if np.isfinite(float(value)) else "no value"
 
 
+def _settling(row: dict) -> str:
+    """Where the run's kinetic energy settles under its limit share of the internal energy, against the stiffness
+    window's start (the quasi-static evidence, :mod:`ribwork.models.quasi_static`)."""
+    limit = _pct(row["kinetic_limit"], 2)
+    since = float(row["quasi_static_from_mm"])
+    after = float(row["max_kinetic_over_internal"])
+    peak = (f"; at most {_pct(after)} after the {row['ramp_time_ms']:g} ms speed ramp" if np.isfinite(after)
+            else f"; the run ended inside the {row['ramp_time_ms']:g} ms speed ramp")
+    if not np.isfinite(since):
+        return (f"kinetic energy still {_pct(row['final_kinetic_over_internal'])} of the internal energy at the "
+                f"run's end (limit {limit}: it never settled){peak}")
+    return (f"kinetic energy under {limit} of the internal energy from {since:.3g} mm of travel on, "
+            f"{'before' if row['quasi_static'] else 'after'} the stiffness window's start at "
+            f"{float(row['fit_from_mm']):.3g} mm{peak}")
+
+
 def _site_lines(row: dict) -> list[str]:
     low, high = row["literature_low_N_per_mm"], row["literature_high_N_per_mm"]
     k = row["stiffness_N_per_mm"]
@@ -346,12 +363,7 @@ def _site_lines(row: dict) -> list[str]:
              f"(Cavanaugh et al. 1988, {row['region']}).",
              f"  - Energy balance error at most {_pct(row['max_balance_error'], 2)} (limit "
              f"{_pct(row['energy_tolerance'], 2)}: {'balanced' if row['balanced'] else 'not balanced'}); "
-             + (f"kinetic / internal energy after the {row['ramp_time_ms']:g} ms ramp at most "
-                f"{_pct(row['max_kinetic_over_internal'])} (limit {_pct(row['kinetic_limit'], 2)}: "
-                f"{'quasi-static' if row['quasi_static'] else 'not quasi-static'}); "
-                if np.isfinite(float(row["max_kinetic_over_internal"])) else
-                f"the run ended before the {row['ramp_time_ms']:g} ms ramp did, so it gives no quasi-static "
-                f"evidence (kinetic / internal energy at its end {_pct(row['final_kinetic_over_internal'])}); ")
+             + f"{_settling(row)}; "
              + f"{'stable' if row['stable'] else 'unstable: ' + str(row['status'])}.",
              f"  - Time scale {row['time_scale']:g} (plate at {row['speed_mm_per_ms']:g} mm/ms after the ramp against "
              f"the test's {row['speed_mm_per_ms'] / row['time_scale'] * 1000:g} mm/s); mass scaling added "
@@ -378,12 +390,8 @@ def _failures(row: dict) -> list[str]:
     if not row["balanced"]:
         out.append(f"{site}: the energy balance error reached {_pct(row['max_balance_error'], 2)} (limit "
                    f"{_pct(row['energy_tolerance'], 2)})")
-    if not np.isfinite(float(row["max_kinetic_over_internal"])):
-        out.append(f"{site}: the run ended inside the {row['ramp_time_ms']:g} ms speed ramp, so it gives no "
-                   "quasi-static evidence")
-    elif not row["quasi_static"]:
-        out.append(f"{site}: not quasi-static: kinetic energy reached {_pct(row['max_kinetic_over_internal'])} of the "
-                   f"internal energy after the ramp (limit {_pct(row['kinetic_limit'], 2)}), so inertia is part of "
+    if not row["quasi_static"]:
+        out.append(f"{site}: not quasi-static where the stiffness is read: {_settling(row)}, so inertia is part of "
                    "the force")
     if not row["ribs_added_mass_ok"]:
         out.append(f"{site}: mass scaling added {_pct(row['ribs_added_mass_fraction'])} of the ribs' mass (limit "

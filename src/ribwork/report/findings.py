@@ -413,7 +413,7 @@ def ribcage_findings(study_csv: str, findings_md: str, findings_json: str) -> No
     study = _read_csv(study_csv, ["site", "stiffness_N_per_mm", "fit_from_mm", "fit_to_mm", "literature_low_N_per_mm",
                                   "literature_high_N_per_mm", "reached_target", "displacement_mm", "depth_fraction",
                                   "target_displacement_mm", "max_balance_error", "energy_tolerance",
-                                  "max_kinetic_over_internal", "kinetic_limit", "ribs_added_mass_fraction",
+                                  "quasi_static_from_mm", "quasi_static", "kinetic_limit", "ribs_added_mass_fraction",
                                   "rib_added_mass_limit"])
 
     def yes(column):
@@ -436,12 +436,15 @@ def ribcage_findings(study_csv: str, findings_md: str, findings_json: str) -> No
     findings.append(Finding("Energy balance error, largest", f"{100 * worst:.2g} %",
                             f"against the limit {100 * float(study['energy_tolerance'].max()):g} %",
                             bool(worst <= float(study["energy_tolerance"].min()))))
-    kinetic = study["max_kinetic_over_internal"].astype(float)
     limit = float(study["kinetic_limit"].min())
-    findings.append(Finding("Kinetic / internal energy after the ramp, largest",
-                            f"{100 * kinetic.max():.3g} %" if kinetic.notna().all()
-                            else "no value (a run ended inside the ramp)", f"against the limit {100 * limit:g} %",
-                            bool(kinetic.notna().all() and kinetic.max() <= limit)))
+    settled = "; ".join(f"{r.site.replace('_', ' ')}: " + (f"{r.quasi_static_from_mm:.3g} mm"
+                                                         if r.quasi_static_from_mm == r.quasi_static_from_mm
+                                                         else "never (still above it at the end)")
+                        for r in study.itertuples())
+    findings.append(Finding(f"Travel from which kinetic energy stays under {100 * limit:g} % of the internal energy",
+                            settled, "against the start of the stiffness window ("
+                            + "; ".join(f"{r.fit_from_mm:.3g} mm" for r in study.itertuples()) + ")",
+                            bool(yes("quasi_static").all())))
     ribs = float(study["ribs_added_mass_fraction"].max())
     findings.append(Finding("Mass added to the ribs by mass scaling, largest", f"{100 * ribs:.3g} % of their mass",
                             f"against the limit {100 * float(study['rib_added_mass_limit'].min()):g} %",

@@ -313,6 +313,8 @@ def ribcage_tables(study_csv: str, added_mass_csv: str, setup_out: str, timing_o
             study["literature_low_N_per_mm"], study["literature_high_N_per_mm"])]}))
     write_csv(checks_out, pd.DataFrame({
         "site": site, "energy balance error, largest (%)": (100 * study["max_balance_error"]).round(3),
+        "kinetic under 5 % from (mm)": _settled(study["quasi_static_from_mm"]),
+        "stiffness window from (mm)": study["fit_from_mm"].map(lambda v: f"{v:.3g}"),
         "kinetic / internal after the ramp, largest (%)": (100 * study["max_kinetic_over_internal"]).round(2),
         "kinetic / internal at the end (%)": (100 * study["final_kinetic_over_internal"]).round(2),
         "quasi-static": _yes_no(study["quasi_static"]), "stable": _yes_no(study["stable"]),
