@@ -93,6 +93,8 @@ def check_figures_and_tables(study: dict) -> None:
     numbers = out["numbers_md"].read_text()
     assert f"{row['stiffness_N_per_mm']:.3g} N/mm" in numbers and "Cavanaugh" in numbers
     assert f"{row['chest_depth_mm']:.1f} mm" in numbers
+    own = row["internal_energy_stiffness_N_per_mm"]
+    assert (f"stiffens at {own:.3g} N/mm" if np.isfinite(own) else "has no value") in numbers
     # the deformed state drawn is the run's last, at its end
     assert row["state_time_ms"] == pytest.approx(summary["simulated_ms"], rel=1e-3)
     assert row["state_max_displacement_mm"] > 0

@@ -46,7 +46,7 @@ SUMMARY_COLUMNS = ("site", "simulated_ms", "cycles", "cpu_seconds", "wall_second
                    "displacement_mm", "reached_target", "final_force_kN", "stiffness_N_per_mm", "fit_from_mm",
                    "fit_to_mm", "fit_r2", "fit_rule", "max_balance_error", "energy_tolerance",
                    "max_kinetic_over_internal", "final_kinetic_over_internal", "kinetic_limit", "quasi_static_from_mm",
-                   "quasi_static",
+                   "quasi_static", "internal_energy_stiffness_N_per_mm", "kinetic_force_in_fit_kN",
                    "balanced", "stable", "status", "added_mass_kg", "model_mass_kg", "ribs_added_mass_fraction")
 SITE_COLUMNS = ("site", "region", "rib_level", "side", "node", "x_mm", "y_mm", "z_mm", "nx", "ny", "nz",
                 "chest_depth_mm", "depth_vertebra", "depth_method", "depth_fraction", "target_displacement_mm",
@@ -361,6 +361,7 @@ def _site_lines(row: dict) -> list[str]:
              f"{row['simulated_ms']:.4g} ms simulated; final force {1000 * row['final_force_kN']:.3g} N.",
              f"  - Stiffness {stiffness}: {verdict} the intact-cadaver range {low:g}-{high:g} N/mm "
              f"(Cavanaugh et al. 1988, {row['region']}).",
+             f"  - {_resisting(row)}",
              f"  - Energy balance error at most {_pct(row['max_balance_error'], 2)} (limit "
              f"{_pct(row['energy_tolerance'], 2)}: {'balanced' if row['balanced'] else 'not balanced'}); "
              + f"{_settling(row)}; "
@@ -374,6 +375,18 @@ def _site_lines(row: dict) -> list[str]:
              f"  - {int(row['cycles'])} cycles, {row['cpu_seconds']:.0f} s CPU ({row['wall_seconds']:.0f} s wall) on "
              f"{int(row['threads'])} thread(s)."]
     return lines
+
+
+def _resisting(row: dict) -> str:
+    """The structure's own stiffness (its stored energy over the travel) beside the plate's, and the force that
+    went into motion: how much of the plate's curve is inertia."""
+    own, plate = float(row["internal_energy_stiffness_N_per_mm"]), float(row["stiffness_N_per_mm"])
+    if not (np.isfinite(own) and np.isfinite(plate)):
+        return "The structure's own stiffness (internal energy over travel) has no value: too few samples."
+    return (f"The structure's own resisting force (the slope of its internal and hourglass energy over the travel, "
+            f"which leaves out the work that went into motion) stiffens at {own:.3g} N/mm over the same window, "
+            f"{100 * (own / plate - 1):+.2g} % of the plate's; on average {1000 * float(row['kinetic_force_in_fit_kN']):.2g} N "
+            "of the plate force there went into kinetic energy.")
 
 
 def _failures(row: dict) -> list[str]:
@@ -392,7 +405,7 @@ def _failures(row: dict) -> list[str]:
                    f"{_pct(row['energy_tolerance'], 2)})")
     if not row["quasi_static"]:
         out.append(f"{site}: not quasi-static where the stiffness is read: {_settling(row)}, so inertia is part of "
-                   "the force")
+                   f"the force. {_resisting(row).rstrip('.')}")
     if not row["ribs_added_mass_ok"]:
         out.append(f"{site}: mass scaling added {_pct(row['ribs_added_mass_fraction'])} of the ribs' mass (limit "
                    f"{_pct(row['rib_added_mass_limit'], 2)})")
