@@ -9,8 +9,8 @@ really gave, and the load average is printed before and after.
 
 Memory: the STREAM-like triad a = b + s c (ribwork.solver.throughput.memory_bandwidth) at each thread count, and
 the bytes the time loop moves per element-cycle if every array is streamed once per kernel
-(traffic_per_element_cycle, which counts the per-element forces and the gathers only on more than one thread): bandwidth
-/ bytes is the speed at which memory alone would bind the loop.
+(traffic_per_element_cycle, with the rows the threads' scatter buffers on more than one thread, printed as a share of
+all element-node rows): bandwidth / bytes is the speed at which memory alone would bind the loop.
 
     PYTHONPATH=src .venv/bin/python benchmarks/solver_throughput.py [--elements 50000] [--cycles 200] [--repeats 3]
 """
@@ -31,7 +31,7 @@ def main():
     bandwidth = {t: memory_bandwidth(t)["gigabytes_per_second"] for t in args.threads}
     table = throughput_table(args.elements, tuple(args.threads), args.cycles, args.repeats)
     print(f"{'model':<22} {'hex':>7} {'shell':>7} {'thr':>3} {'wall s':>7} {'M e-c/s':>8} {'us/e-c':>7} "
-          f"{'M e-c/s/core':>12} {'speed-up':>8} {'B/e-c':>6} {'memory-bound M e-c/s':>20}")
+          f"{'M e-c/s/core':>12} {'speed-up':>8} {'B/e-c':>6} {'memory-bound M e-c/s':>20} {'buffered %':>10}")
     nodes = {}
     for r in table.itertuples():
         line = (f"{r.model:<22} {r.hexahedra:>7} {r.shells:>7} {r.threads:>3} {r.wall_seconds:>7.2f} "
@@ -40,8 +40,10 @@ def main():
         if r.hexahedra + r.shells:
             if r.model not in nodes:
                 nodes[r.model] = model(r.model, args.elements).n_nodes
-            traffic = traffic_per_element_cycle(r.hexahedra, r.shells, nodes[r.model], threads=r.threads)
-            line += f" {traffic:>6.0f} {bandwidth[r.threads] * 1e9 / traffic / 1e6:>20.1f}"
+            buffered = (int(r.buffered_hex_rows), int(r.buffered_shell_rows))
+            traffic = traffic_per_element_cycle(r.hexahedra, r.shells, nodes[r.model], buffered_rows=buffered)
+            share = 100.0 * sum(buffered) / (8 * r.hexahedra + 4 * r.shells)
+            line += f" {traffic:>6.0f} {bandwidth[r.threads] * 1e9 / traffic / 1e6:>20.1f} {share:>10.2f}"
         print(line)
     for t, gb in bandwidth.items():
         print(f"triad memory bandwidth, {t} thread(s): {gb:.1f} GB/s")

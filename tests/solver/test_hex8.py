@@ -22,7 +22,7 @@ def _mat():
     return np.array([kind]), row[None, :]
 
 
-def _call(xyz, vel, conn, dt, sig, hgq, ihq=2, qh=0.1, q1=1.5, q2=0.06, scatter_to=None, eroded=None):
+def _call(xyz, vel, conn, dt, sig, hgq, ihq=2, qh=0.1, q1=1.5, q2=0.06, scatter_to=None, eroded=None, split=()):
     ne = conn.shape[0]
     kinds, table = _mat()
     nch = 4
@@ -35,14 +35,16 @@ def _call(xyz, vel, conn, dt, sig, hgq, ihq=2, qh=0.1, q1=1.5, q2=0.06, scatter_
                 np.zeros(ne, np.int8) if eroded is None else eroded, fe, dte, out["eint"], out["ehg"], out["evol"],
                 out["err"], nch, np.zeros((nch, 8, 3)), np.zeros((nch, 8, 3)), np.zeros((nch, 3, 8)),
                 np.zeros((nch, 4, 8)), np.zeros((nch, 6)), np.zeros((nch, 3)), np.zeros((nch, 4, 3)),
-                *(() if scatter_to is None else (scatter_to,)))
+                *(() if scatter_to is None else (scatter_to,)), *split)
     return fe, dte, out
 
 
 @pytest.mark.parametrize("ihq", [2, 5, 6])
 def test_forces_added_to_the_nodes_are_the_gathered_forces_bit_for_bit(ihq):
     # one thread: the kernel's own sums into the nodal array must equal fe summed by the CSR gather to the last bit,
-    # on a distorted block with an eroded element and a wedge (a node repeated in one element)
+    # on a distorted block with an eroded element and a wedge (a node repeated in one element); and so must the
+    # kernel's four chunks run as four threads' ranges (ribwork.solver.integrate.split_scatter: each adds to the
+    # nodes it reaches first and buffers the rest for add_split), twice over (the buffer cleared between)
     from ribwork.solver import examples as ex
     from ribwork.solver import integrate as ig
 
@@ -71,6 +73,15 @@ def test_forces_added_to_the_nodes_are_the_gathered_forces_bit_for_bit(ihq):
     assert added.tobytes() == gathered.tobytes()
     assert dte2.tobytes() == dte.tobytes() and out2["ehg"].tobytes() == out["ehg"].tobytes()
     assert np.abs(gathered).max() > 0.0
+    layout = ig.split_scatter(conn, len(xyz), 4)
+    assert 0 < layout.rows < conn.size and np.all(np.diff(layout.ptr) > 0) and layout.ptr[-1] == layout.rows
+    buf = np.zeros((layout.rows, 3))
+    for _ in range(2):
+        added = np.zeros(xyz.shape)
+        _call(xyz, vel, conn, 1e-4, sig.copy(), hgq.copy(), ihq=ihq, scatter_to=added, eroded=eroded.copy(),
+              split=(layout.slot, buf))
+        ig.add_split(buf, layout.node, layout.ptr, added)
+        assert added.tobytes() == gathered.tobytes() and np.all(buf == 0.0)
 
 
 def test_gradient_matches_gauss_quadrature():

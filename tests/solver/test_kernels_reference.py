@@ -31,22 +31,29 @@ def test_gather_matches_add_at():
     np.testing.assert_array_equal(f3s, f3)
 
 
-def test_fused_gather_is_the_two_gathers_bit_for_bit():
-    # hexahedra and shells sharing some nodes, some nodes of one kind only, some of none
+@pytest.mark.parametrize("groups", [1, 2, 3, 7])
+def test_split_scatter_sums_in_the_gathers_order_bit_for_bit(groups):
+    # randomly numbered elements (nodes repeated within an element, ranges sharing most nodes): each range adds to
+    # the nodes it reaches first and buffers the rest; add_split then adds the buffers in element order
     conn = RNG.integers(0, 40, size=(30, 8))
-    sconn = RNG.integers(20, 60, size=(25, 4))
-    fe = RNG.standard_normal((30 * 8, 3)) * 10.0 ** RNG.integers(-8, 8, size=(30 * 8, 1))
-    sfe = RNG.standard_normal((25 * 4, 6)) * 10.0 ** RNG.integers(-8, 8, size=(25 * 4, 1))
-    ptr, slot = ig.incidence_csr(conn, 70)
-    sptr, sslot = ig.incidence_csr(sconn, 70)
-    f_ref, mom_ref = np.full((70, 3), np.nan), np.full((70, 3), np.nan)
-    ig.gather_forces(fe, ptr, slot, f_ref)
-    ig.gather_forces_moments(sfe, sptr, sslot, f_ref, mom_ref)
-    for kernel in (ig.gather_solid_shell, ig.serial_twin(ig.gather_solid_shell)):
-        f, mom = np.full((70, 3), np.nan), np.full((70, 3), np.nan)
-        kernel(fe, ptr, slot, sfe, sptr, sslot, f, mom)
-        assert f.tobytes() == f_ref.tobytes() and mom.tobytes() == mom_ref.tobytes()
-    assert np.all(f_ref[60:] == 0.0) and np.all(mom_ref[:20] == 0.0)
+    fe = RNG.standard_normal((30, 8, 3)) * 10.0 ** RNG.integers(-8, 8, size=(30, 8, 1))
+    ptr, slot = ig.incidence_csr(conn, 45)
+    f_ref = np.full((45, 3), np.nan)
+    ig.gather_forces(fe.reshape(-1, 3), ptr, slot, f_ref)
+    layout = ig.split_scatter(conn, 45, groups)
+    chunk = -(-30 // groups)
+    for kernel in (ig.add_split, ig.serial_twin(ig.add_split)):
+        f, buf = np.zeros((45, 3)), np.zeros((layout.rows, 3))
+        for g in reversed(range(groups)):  # the ranges in any order: no range writes what another does
+            for e in range(g * chunk, min(30, (g + 1) * chunk)):
+                for i in range(8):
+                    if layout.slot[e, i] >= 0:
+                        buf[layout.slot[e, i]] = fe[e, i]
+                    else:
+                        f[conn[e, i]] += fe[e, i]
+        kernel(buf, layout.node, layout.ptr, f)
+        assert f.tobytes() == f_ref.tobytes() and np.all(buf == 0.0)
+    assert (layout.rows == 0) == (groups == 1) and np.all(f_ref[40:] == 0.0)
 
 
 def test_velocity_energy_and_position_updates():

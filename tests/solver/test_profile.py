@@ -29,16 +29,20 @@ def test_traffic_model_adds_element_and_node_bytes():
     one_hex = traffic_per_element_cycle(1, 0, 0)
     one_shell = traffic_per_element_cycle(0, 1, 0, shell_points=3)
     node = traffic_per_element_cycle(1, 0, 1) - one_hex
+    node_with_shells = traffic_per_element_cycle(0, 1, 1) - one_shell
     assert one_hex > 0 and one_shell > 0 and node > 0
+    # with shells the nodes also carry the shells' own nodal sums, read, cleared and added once
+    assert node_with_shells > node
     # per element-cycle: the mean over elements, the nodes' share spread over them
     mixed = traffic_per_element_cycle(3, 1, 2, shell_points=3)
-    assert mixed == pytest.approx((3 * one_hex + one_shell + 2 * node) / 4)
+    assert mixed == pytest.approx((3 * one_hex + one_shell + 2 * node_with_shells) / 4)
     # every extra layer through the shell thickness adds its state
     assert traffic_per_element_cycle(0, 1, 0, shell_points=5) > one_shell
-    # on one thread the elements add their forces to the nodes: no per-element forces written and gathered
-    assert traffic_per_element_cycle(1, 0, 0, threads=1) < one_hex
-    assert traffic_per_element_cycle(0, 1, 0, threads=1) < one_shell
-    assert traffic_per_element_cycle(0, 1, 1, threads=1) > traffic_per_element_cycle(0, 1, 0, threads=1)
+    # on more threads the rows the scatter buffers are written, read back and cleared: more traffic, and a shell's
+    # row (forces and moments) more than a hexahedron's
+    hex_buffered = traffic_per_element_cycle(1, 0, 0, buffered_rows=(1, 0)) - one_hex
+    shell_buffered = traffic_per_element_cycle(0, 1, 0, buffered_rows=(0, 1)) - one_shell
+    assert 0 < hex_buffered < shell_buffered
 
 
 def test_triad_bandwidth_is_positive_and_checked():

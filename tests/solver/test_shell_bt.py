@@ -16,7 +16,7 @@ E, NU, RHO = 10.0, 0.3, 2.0e-6
 
 
 def call(xyz, vel, omg, conn, dt, sig, t=0.5, nip=3, qr=0.0, shrf=5 / 6, qh=0.0, mat=None, state=None,
-         scatter_to=None):
+         scatter_to=None, split=()):
     ne = conn.shape[0]
     kind, row = material_row(mat if mat is not None else ex.elastic(1, RHO, E, NU))
     z, w = through_thickness_rule(nip, qr)
@@ -30,7 +30,7 @@ def call(xyz, vel, omg, conn, dt, sig, t=0.5, nip=3, qr=0.0, shrf=5 / 6, qh=0.0,
                     np.zeros(ne, np.int64), z[None], w[None], np.full(ne, shrf), np.full(ne, qh), dt, sig,
                     st["back"], st["epsp"], st["hgq"], st["eroded"], fe, dte, eint, ehg, err, nch,
                     np.zeros((nch, 4, 8)), np.zeros((nch, 3, 3)), np.zeros((nch, 2, 4)), np.zeros((nch, 13)),
-                    np.zeros((nch, 6)), *(() if scatter_to is None else (scatter_to,)))
+                    np.zeros((nch, 6)), *(() if scatter_to is None else (scatter_to,)), *split)
     return fe, dte, eint, err, st
 
 
@@ -65,6 +65,15 @@ def test_forces_added_to_the_nodes_are_the_gathered_forces_bit_for_bit():
     assert f.tobytes() == f_ref.tobytes() and mom.tobytes() == mom_ref.tobytes()
     assert dte2.tobytes() == dte.tobytes() and eint2.tobytes() == eint.tobytes()
     assert np.all(s_nodal == 0.0) and np.abs(mom_ref).max() > 0.0
+    # the kernel's three chunks as three threads' ranges (ribwork.solver.integrate.split_scatter), the same bits
+    layout = ig.split_scatter(conn, len(xyz), 3)
+    assert 0 < layout.rows < conn.size
+    buf = np.zeros((layout.rows, 6))
+    call(xyz, vel, omg, conn, 1e-4, sig.copy(), qh=0.1, scatter_to=s_nodal, split=(layout.slot, buf))
+    ig.add_split(buf, layout.node, layout.ptr, s_nodal)
+    f, mom = f_hex.copy(), np.full(xyz.shape, np.nan)
+    ig.add_shell_nodal(s_nodal, f, mom)
+    assert f.tobytes() == f_ref.tobytes() and mom.tobytes() == mom_ref.tobytes() and np.all(buf == 0.0)
 
 
 @pytest.mark.parametrize("qr", [0.0, 2.0])

@@ -12,7 +12,6 @@ import math
 import numpy as np
 
 from ribwork.errors import RibworkInputError
-from ribwork.solver import integrate as ig
 from ribwork.solver.contact import bucket_workspace, exterior_faces
 from ribwork.solver.coordinates import coordinate_systems
 from ribwork.solver.elements.hex8 import hex_volumes
@@ -435,12 +434,12 @@ class AssembledModel:
     def _element_buffers(self, prefix, conn, ncomp):
         """Per-element buffers of one element group (prefix "" hexahedra, "s" shells), allocated once."""
         ne, nen = conn.shape
+        # fe: the kernels' per-element nodal forces, written only for elements that add nothing (the time loop has
+        # the elements add their forces to the nodes as they go)
         fe = np.zeros((ne, nen, ncomp))
-        ptr, slot = ig.incidence_csr(conn, self.n)
         for name, value in (("eroded", np.zeros(ne, np.int8)), ("eroded_seen", np.zeros(ne, bool)), ("fe", fe),
-                            ("fe_flat", fe.reshape(ne * nen, ncomp)), ("dte", np.full(ne, 1e30)),
-                            ("eint", np.zeros(ne)), ("ehg", np.zeros(ne)), ("err", np.zeros(ne, np.int8)),
-                            ("node_ptr", ptr), ("node_slot", slot)):
+                            ("dte", np.full(ne, 1e30)), ("eint", np.zeros(ne)), ("ehg", np.zeros(ne)),
+                            ("err", np.zeros(ne, np.int8))):
             setattr(self, prefix + name, value)
 
     def _assemble_rigid(self):
@@ -718,6 +717,7 @@ class AssembledModel:
         self._element_buffers("", self.conn, 3)
         self.evol = np.zeros(ne)
         self.fint = np.zeros((n, 3))
+        self._split_layouts = {}  # the threads' scatter layouts by thread count (ribwork.solver.integrate.split_scatter)
         self.fext = np.zeros((n, 3))
         self.acc = np.zeros((n, 3))
         self.vprev = np.zeros((n, 3))

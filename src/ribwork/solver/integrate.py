@@ -62,7 +62,8 @@ def _node_sum6(fe_flat, node_ptr, node_slot, n):
 
 @njit(cache=True, parallel=True)
 def gather_forces(fe_flat, node_ptr, node_slot, f):
-    """f[n] = sum of element nodal forces incident to node n.
+    """f[n] = sum of element nodal forces incident to node n: the order of summation the element kernels' own
+    scatter keeps (the tests hold the two to the same bits).
 
     ``fe_flat`` (n_el * nen, 3); ``node_ptr`` (n_nodes + 1,) and ``node_slot`` (n_el * nen,) are the
     node -> (element, local node) incidence in CSR form (slot = e * nen + local); ``f`` (n_nodes, 3)."""
@@ -89,26 +90,6 @@ def gather_forces_moments(fe_flat, node_ptr, node_slot, f, mom):
 
 
 @njit(cache=True, parallel=True)
-def gather_solid_shell(fe_flat, node_ptr, node_slot, sfe_flat, snode_ptr, snode_slot, f, mom):
-    """f[n] = incident hexahedron forces + incident shell forces, mom[n] = incident shell moments, in one pass over
-    the nodes: the result of :func:`gather_forces` followed by :func:`gather_forces_moments` to the last bit (each
-    sum is taken in the same order and the shells' sum is added to the hexahedra's once), without writing ``f``
-    and reading it back.
-
-    ``fe_flat`` (n_hex * 8, 3) with the CSR ``node_ptr``, ``node_slot``; ``sfe_flat`` (n_shell * 4, 6) with
-    ``snode_ptr``, ``snode_slot`` (as :func:`incidence_csr` builds them)."""
-    for n in prange(f.shape[0]):
-        fx, fy, fz = _node_sum3(fe_flat, node_ptr, node_slot, n)
-        a0, a1, a2, b0, b1, b2 = _node_sum6(sfe_flat, snode_ptr, snode_slot, n)
-        f[n, 0] = fx + a0
-        f[n, 1] = fy + a1
-        f[n, 2] = fz + a2
-        mom[n, 0] = b0
-        mom[n, 1] = b1
-        mom[n, 2] = b2
-
-
-@njit(cache=True, parallel=True)
 def add_shell_nodal(s_nodal, f, mom):
     """f[n] += the shells' nodal forces s_nodal[n, 0:3], mom[n] = their moments s_nodal[n, 3:6], and ``s_nodal``
     zeroed for the next step: what :func:`gather_forces_moments` does with forces the shell kernel added up per
@@ -122,6 +103,49 @@ def add_shell_nodal(s_nodal, f, mom):
         mom[n, 2] = s_nodal[n, 5]
         for c in range(6):
             s_nodal[n, c] = 0.0
+
+
+def split_scatter(conn: np.ndarray, n_nodes: int, n_groups: int) -> types.SimpleNamespace:
+    """How ``n_groups`` threads add the element forces of ``conn`` (n_el, nen) to the nodes without racing and
+    with the bits of one thread.
+
+    The elements are cut into ``n_groups`` consecutive ranges as the kernels' chunks cut them (``n_chunks =
+    n_groups``), one per thread. A node's forces must be summed in element order, so the lowest range that touches
+    it adds to the node itself, first; every later range writes its contributions to that node into rows of a
+    buffer, which :func:`add_split` then adds in element order. Returns ``slot`` (n_el, nen) int64, the buffer row of
+    each (element, local node) or -1 where it adds to the node itself, ``rows`` the buffer's row count, and the
+    buffered nodes ``node`` with their rows ``ptr[k]:ptr[k+1]`` (consecutive, in element order). Only nodes on the
+    ranges' boundaries are buffered, so for a mesh numbered along its length the buffer is a small fraction of the
+    per-element forces a gather would read back."""
+    n_el, nen = conn.shape
+    chunk = max(1, -(-n_el // n_groups))
+    group_of_slot = np.repeat(np.arange(n_el, dtype=np.int64) // chunk, nen)
+    flat = conn.ravel()
+    first_group = np.full(n_nodes, n_groups, dtype=np.int64)
+    np.minimum.at(first_group, flat, group_of_slot)
+    buffered = np.nonzero(group_of_slot > first_group[flat])[0]
+    buffered = buffered[np.argsort(flat[buffered], kind="stable")]  # by node, in element order within a node
+    slot = np.full(n_el * nen, -1, dtype=np.int64)
+    slot[buffered] = np.arange(len(buffered), dtype=np.int64)
+    node, counts = np.unique(flat[buffered], return_counts=True)
+    ptr = np.zeros(len(node) + 1, dtype=np.int64)
+    np.cumsum(counts, out=ptr[1:])
+    return types.SimpleNamespace(slot=slot.reshape(n_el, nen), rows=len(buffered), node=node.astype(np.int64),
+                                 ptr=ptr)
+
+
+@njit(cache=True, parallel=True)
+def add_split(buf, node, ptr, f):
+    """f[node[k]] += the buffer rows ``ptr[k]:ptr[k+1]`` in order, and those rows zeroed for the next step (so an
+    element that writes nothing, eroded or rigid, adds nothing): the later threads' share of the scatter that
+    :func:`split_scatter` lays out. ``buf`` (rows, ncomp), ``f`` (n_nodes, >= ncomp)."""
+    ncomp = buf.shape[1]
+    for k in prange(node.shape[0]):
+        n = node[k]
+        for r in range(ptr[k], ptr[k + 1]):
+            for c in range(ncomp):
+                f[n, c] += buf[r, c]
+                buf[r, c] = 0.0
 
 
 def incidence_csr(conn: np.ndarray, n_nodes: int) -> tuple[np.ndarray, np.ndarray]:

@@ -53,7 +53,7 @@ def _timed(totals: dict, calls: dict, clock=time.process_time):
             setattr(ig, n, wrap(n, getattr(saved_ig, n)))
         time_loop.ig = ig
         time_loop.kernels = lambda *args: types.SimpleNamespace(
-            **{n: wrap(n, k) for n, k in vars(saved_kernels(*args)).items()})
+            **{n: wrap(n, k) if callable(k) else k for n, k in vars(saved_kernels(*args)).items()})
         for n, fn in saved_methods.items():
             setattr(time_loop.Simulation, n, wrap("Simulation." + n, fn))
         yield

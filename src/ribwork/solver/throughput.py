@@ -88,7 +88,10 @@ def measure(name: str, n_elements: int = 50_000, threads: int = 1, cycles: int =
     wall = time.perf_counter() - t0
     n_el = len(m.solid_id) + len(m.shell_id)
     rate = n_el * cycles / wall
+    split = sim._split_layouts.get(numba.get_num_threads())
     return {"model": name, "hexahedra": len(m.solid_id), "shells": len(m.shell_id), "threads": threads,
+            "buffered_hex_rows": 0 if split is None else split.hex.rows,
+            "buffered_shell_rows": 0 if split is None else split.shell.rows,
             "cycles": cycles, "wall_seconds": wall, "element_cycles_per_second": rate,
             "microseconds_per_element_cycle": 1e6 / rate, "per_core_element_cycles_per_second": rate / threads}
 
@@ -175,14 +178,10 @@ _HEX_BYTES = (8 * 8  # connectivity
               + 2 * 8 * (6 + 6 + 2 + 12 + 2)  # stress, back stress, plastic strain and rate, hourglass forces,
               #                                 internal and hourglass energy: read and written
               + 8 * 2)  # stable step and volume: written
-_HEX_GATHER_BYTES = (8 * 24  # element nodal forces written (more than one thread)
-                     + 8 * (8 + 24))  # gather: incidence slots and the element forces read again
 _SHELL_BYTES_BASE = (4 * 8 + 9 * 8 + 1  # connectivity; material row, density, wave speed, thickness, NIP, rule,
                      #                    shear factor, hourglass coefficient; eroded flag
                      + 2 * 8 * (5 + 2)  # hourglass resultants, internal and hourglass energy: read and written
                      + 8 * 1)  # stable step: written
-_SHELL_GATHER_BYTES = (8 * 24  # element nodal forces and moments written (more than one thread)
-                       + 8 * (4 + 24))  # gather: incidence slots and the element forces and moments read again
 _SHELL_BYTES_PER_POINT = 2 * 8 * (6 + 6 + 2)  # stress, back stress, plastic strain and rate per layer
 _NODE_BYTES = (8 * 9  # coordinates, velocities, angular velocities read by the element kernels
                + 2 * (8 * (3 + 3 + 1 + 1) + 3 + 8 * 9)  # velocity update (translations, rotations): forces,
@@ -191,24 +190,23 @@ _NODE_BYTES = (8 * 9  # coordinates, velocities, angular velocities read by the 
                + 2 * 8 * (3 + 3 + 1 + 3)  # kinetic energy and external work (translations, rotations)
                + 8 * (3 + 3 + 3)  # move: coordinates read and written, velocities read
                + 8 * 6)  # gathered forces and moments written
-# on one thread the elements add their forces to the nodes as they go (nodal rows in cache with the coordinates),
-# and instead of the gathers: the nodal forces cleared, and with shells their nodal sums read and cleared and the
-# forces read again when the sums are added
+# the elements add their forces to the nodes as they go (nodal rows in cache with the coordinates): the nodal forces
+# cleared, and with shells their nodal sums read and cleared and the forces read again when the sums are added
 _NODE_SCATTER_BYTES = 8 * 3
 _NODE_SHELL_SCATTER_BYTES = 8 * (6 + 6 + 3)
+# on more threads, per buffered (element, node) row of ribwork.solver.integrate.split_scatter: its index read by the
+# kernel, the row written there, then read, cleared and added by add_split
+_BUFFERED_ROW_BYTES = {3: 8 + 3 * 8 * 3, 6: 8 + 3 * 8 * 6}
 
 
 def traffic_per_element_cycle(n_hexahedra: int, n_shells: int, n_nodes: int, shell_points: int = 3,
-                              threads: int = 2) -> float:
-    """Estimated bytes moved per element-cycle by the time loop on a model of that size run on ``threads`` threads
-    (see the table above): the speed at which the loop would be bound by memory bandwidth alone is bandwidth / this."""
+                              buffered_rows: tuple[int, int] = (0, 0)) -> float:
+    """Estimated bytes moved per element-cycle by the time loop on a model of that size (see the table above), with
+    ``buffered_rows`` the hexahedron and shell rows the threads' scatter buffers (0 on one thread): the speed at which
+    the loop would be bound by memory bandwidth alone is bandwidth / this."""
     n_el = max(n_hexahedra + n_shells, 1)
     hex_bytes, shell_bytes = _HEX_BYTES, _SHELL_BYTES_BASE + shell_points * _SHELL_BYTES_PER_POINT
-    node_bytes = _NODE_BYTES
-    if threads > 1:
-        hex_bytes += _HEX_GATHER_BYTES
-        shell_bytes += _SHELL_GATHER_BYTES
-    else:
-        node_bytes += _NODE_SCATTER_BYTES + (_NODE_SHELL_SCATTER_BYTES if n_shells else 0)
-    total = n_hexahedra * hex_bytes + n_shells * shell_bytes + n_nodes * node_bytes
+    node_bytes = _NODE_BYTES + _NODE_SCATTER_BYTES + (_NODE_SHELL_SCATTER_BYTES if n_shells else 0)
+    buffered = buffered_rows[0] * _BUFFERED_ROW_BYTES[3] + buffered_rows[1] * _BUFFERED_ROW_BYTES[6]
+    total = n_hexahedra * hex_bytes + n_shells * shell_bytes + n_nodes * node_bytes + buffered
     return total / n_el

@@ -29,8 +29,7 @@ from ribwork.solver.tied import tie_forces, tie_mass, tie_velocities
 
 PARALLEL_MIN_ELEMENTS = 4000  # below this, serial kernels (thread wake-up costs more than it saves)
 _ELEMENT_KERNELS = ("hex8_forces", "shell_bt_forces")
-_PARALLEL = {"hex8_forces": hex8_forces, "shell_bt_forces": shell_bt_forces, "gather_forces": ig.gather_forces,
-             "gather_forces_moments": ig.gather_forces_moments, "gather_solid_shell": ig.gather_solid_shell,
+_PARALLEL = {"hex8_forces": hex8_forces, "shell_bt_forces": shell_bt_forces, "add_split": ig.add_split,
              "add_shell_nodal": ig.add_shell_nodal,
              "update_velocity": ig.update_velocity,
              "kinetic_and_work": ig.kinetic_and_work, "move_nodes": ig.move_nodes,
@@ -46,7 +45,7 @@ def kernels(parallel: bool, parallel_elements: bool | None = None) -> types.Simp
         _SERIAL.update({k: ig.serial_twin(v) for k, v in _PARALLEL.items()})
     chosen = {k: _PARALLEL[k] if (parallel_elements if k in _ELEMENT_KERNELS else parallel) else _SERIAL[k]
               for k in _PARALLEL}
-    return types.SimpleNamespace(**chosen)
+    return types.SimpleNamespace(parallel_elements=parallel_elements, **chosen)
 
 
 def kernels_for(n_elements: int) -> types.SimpleNamespace:
@@ -286,38 +285,36 @@ class Simulation(AssembledModel, OutputHistory):
 
     def _forces(self, dt):
         k = self.k
+        split = self._split_scatter()
+        n_chunks = N_CHUNKS if split is None else split.groups
         hex_args = (self.x, self.v, self.conn, self.emat, self.mat_kind, self.mat_p, self.e_rho, self.e_c, self.e_ihq,
                     self.e_qh, self.q1, self.q2, dt, self.sig, self.back, self.epsp, self.hgq, self.eroded, self.fe,
-                    self.dte, self.eint, self.ehg, self.evol, self.err, N_CHUNKS, self.s_x, self.s_v, self.s_b,
-                    self.s_g, self.s_d, self.s_w, self.s_h)
+                    self.dte, self.eint, self.ehg, self.evol, self.err, n_chunks, self.s_x, self.s_v, self.s_b,
+                    self.s_g, self.s_d, self.s_w, self.s_h, self.fint)
         shell_args = (self.x, self.v, self.omega, self.sconn, self.s_emat, self.mat_kind, self.mat_p, self.s_rho,
                       self.s_c, self.s_thk, self.s_nip, self.s_sec, self.sec_z, self.sec_w, self.s_shrf, self.s_qh, dt,
                       self.ssig, self.sback, self.sepsp, self.shgq, self.seroded, self.sfe, self.sdte, self.seint,
-                      self.sehg, self.serr, N_CHUNKS, self.ss_loc, self.ss_frame, self.ss_b, self.ss_work, self.ss_d)
-        n_hex, n_shell = self.conn.shape[0], self.sconn.shape[0]
-        if numba.get_num_threads() == 1:
-            # one thread: the elements add their forces to the nodes as they go, in the order the gathers sum them
-            # (the same bits), without writing per-element forces and reading them back; the shells' sums are kept
-            # apart and added to the hexahedra's once, as the gathers do
-            self.fint.fill(0.0)
-            if n_hex:
-                k.hex8_forces(*hex_args, self.fint)
-            if n_shell:
-                k.shell_bt_forces(*shell_args, self.s_nodal)
-                k.add_shell_nodal(self.s_nodal, self.fint, self.mom)
-        elif n_hex and n_shell:
-            k.hex8_forces(*hex_args)
-            k.shell_bt_forces(*shell_args)
-            # one pass over the nodes for both element types (the same bits as the two gathers)
-            k.gather_solid_shell(self.fe_flat, self.node_ptr, self.node_slot, self.sfe_flat, self.snode_ptr,
-                                 self.snode_slot, self.fint, self.mom)
-        else:
-            if n_hex:
+                      self.sehg, self.serr, n_chunks, self.ss_loc, self.ss_frame, self.ss_b, self.ss_work, self.ss_d,
+                      self.s_nodal)
+        # the elements add their forces to the nodes as they go, in the order a gather over the node->element
+        # incidence would sum them (element by element, local node by local node); on more threads each thread
+        # takes one range of elements and buffers what it adds to nodes an earlier range also touches
+        # (ribwork.solver.integrate.split_scatter), so the sums are the same bits on any thread count. The
+        # shells' sums are kept apart and added to the hexahedra's once.
+        self.fint.fill(0.0)
+        if self.conn.shape[0]:
+            if split is None:
                 k.hex8_forces(*hex_args)
-            k.gather_forces(self.fe_flat, self.node_ptr, self.node_slot, self.fint)
-            if n_shell:
+            else:
+                k.hex8_forces(*hex_args, split.hex.slot, split.hex_buf)
+                k.add_split(split.hex_buf, split.hex.node, split.hex.ptr, self.fint)
+        if self.sconn.shape[0]:
+            if split is None:
                 k.shell_bt_forces(*shell_args)
-                k.gather_forces_moments(self.sfe_flat, self.snode_ptr, self.snode_slot, self.fint, self.mom)
+            else:
+                k.shell_bt_forces(*shell_args, split.shell.slot, split.shell_buf)
+                k.add_split(split.shell_buf, split.shell.node, split.shell.ptr, self.s_nodal)
+            k.add_shell_nodal(self.s_nodal, self.fint, self.mom)
         # only *LOAD_NODE_SET and body loads write fext: without body loads only the loaded entries need clearing
         k.nodal_loads(self.fext, self.time, self.nodal_load["node"], self.nodal_load["dof"], self.nodal_load["curve"], self.nodal_load["sf"],
                       self.curve_ptr, self.curve_x, self.curve_y, len(self.body_load_dof) > 0 or self.n_tied > 0)
@@ -333,6 +330,22 @@ class Simulation(AssembledModel, OutputHistory):
         if self.n_tied:
             tie_forces(self.fint, self.tie_slave, self.tie_master, self.tie_w)
             tie_forces(self.fext, self.tie_slave, self.tie_master, self.tie_w)
+
+    def _split_scatter(self):
+        """The scatter's layout for the element kernels' thread count, or None when one thread adds to the nodes
+        alone (one thread, or the serial builds of a small model); built once per thread count."""
+        groups = numba.get_num_threads() if self.k.parallel_elements else 1
+        if groups == 1:
+            return None
+        cached = self._split_layouts.get(groups)
+        if cached is None:
+            hex_split = ig.split_scatter(self.conn, self.n, groups)
+            shell_split = ig.split_scatter(self.sconn, self.n, groups)
+            cached = types.SimpleNamespace(groups=groups, hex=hex_split, shell=shell_split,
+                                           hex_buf=np.zeros((hex_split.rows, 3)),
+                                           shell_buf=np.zeros((shell_split.rows, 6)))
+            self._split_layouts[groups] = cached
+        return cached
 
     def _contact(self):
         energy = 0.0

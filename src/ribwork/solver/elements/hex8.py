@@ -24,8 +24,10 @@ Formulation (Flanagan & Belytschko, IJNME 17 (1981) 679-706):
 * stable step of the element l_e / (Q + sqrt(Q^2 + c^2)), l_e = V / A_max (largest face area),
   Q = Q2 c + Q1^2 l |tr(D)| in compression.
 
-The kernel writes element nodal forces into a per-element buffer ``fe`` (race-free in parallel);
-:func:`ribwork.solver.integrate.gather_forces` sums them per node through a node->element CSR.
+The kernel writes element nodal forces into a per-element buffer ``fe``, or adds them to the nodes as it goes in
+the order in which :func:`ribwork.solver.integrate.gather_forces` would sum ``fe`` per node (the time loop's way;
+on more threads with the layout of :func:`ribwork.solver.integrate.split_scatter`, so that no two threads add to
+one node).
 """
 from __future__ import annotations
 
@@ -149,7 +151,7 @@ def _skip(fe, dte, e):
 @njit(cache=True, parallel=True)
 def hex8_forces(xyz, vel, conn, emat, mat_kind, mat_p, e_rho, e_c, e_ihq, e_qh, q1, q2, dt,
                 sig, back, epsp, hgq, eroded, fe, dte, eint, ehg, evol, err,
-                n_chunks, s_x, s_v, s_b, s_g, s_d, s_w, s_h, scatter_to=None):
+                n_chunks, s_x, s_v, s_b, s_g, s_d, s_w, s_h, scatter_to=None, split_slot=None, split_buf=None):
     """Internal + hourglass nodal forces of all hexahedra for one step.
 
     Inputs: ``xyz``, ``vel`` (n_nodes, 3) end-of-step positions (mm) and mid-step velocities (mm/ms);
@@ -170,18 +172,24 @@ def hex8_forces(xyz, vel, conn, emat, mat_kind, mat_p, e_rho, e_c, e_ihq, e_qh, 
     being written to ``fe`` (it is not written then). The elements go in order, so each node receives its forces in
     the order in which :func:`ribwork.solver.integrate.gather_forces` sums ``fe`` (element by element, local node
     by local node), and a zeroed ``scatter_to`` ends with the same bits as the gather, without ``fe`` written and
-    read back; with more threads two chunks could add to one node at once.
+    read back. With more threads two chunks could add to one node at once, so there ``split_slot`` (n_el, 8) and
+    ``split_buf`` come with it (:func:`ribwork.solver.integrate.split_scatter`, one chunk per thread): a
+    contribution with a row >= 0 is written to that row of ``split_buf`` instead, for
+    :func:`ribwork.solver.integrate.add_split` to add in order after the kernel, again with the gather's bits.
     """
     n_el = conn.shape[0]
     chunk = (n_el + n_chunks - 1) // n_chunks
     for ch in prange(n_chunks):
-        x = s_x[ch]
-        v = s_v[ch]
-        b = s_b[ch]
-        gam = s_g[ch]
-        d = s_d[ch]
-        w = s_w[ch]
-        mode_force = s_h[ch]
+        # chunks far apart in the scratch rows: two threads' workspaces never share a cache line, however few
+        # the chunks
+        row = ch * (s_x.shape[0] // n_chunks)
+        x = s_x[row]
+        v = s_v[row]
+        b = s_b[row]
+        gam = s_g[row]
+        d = s_d[row]
+        w = s_w[row]
+        mode_force = s_h[row]
         for e in range(ch * chunk, min(n_el, (ch + 1) * chunk)):
             if eroded[e] != 0:
                 _skip(fe, dte, e)
@@ -384,6 +392,13 @@ def hex8_forces(xyz, vel, conn, emat, mat_kind, mat_p, e_rho, e_c, e_ihq, e_qh, 
                     fe[e, i, 1] = f1
                     fe[e, i, 2] = f2
                 else:
+                    if split_slot is not None:
+                        r = split_slot[e, i]
+                        if r >= 0:
+                            split_buf[r, 0] = f0
+                            split_buf[r, 1] = f1
+                            split_buf[r, 2] = f2
+                            continue
                     n = conn[e, i]
                     scatter_to[n, 0] += f0
                     scatter_to[n, 1] += f1

@@ -155,7 +155,8 @@ def _gradients(loc, area, bm):
 @njit(cache=True, parallel=True)
 def shell_bt_forces(xyz, vel, omg, conn, emat, mat_kind, mat_p, e_rho, e_c, e_thk, e_nip, e_sec, sec_z, sec_w,
                     e_shrf, e_qh, dt, sig, back, epsp, hgq, eroded, fe, dte, eint, ehg, err,
-                    n_chunks, s_loc, s_frame, s_b, s_work, s_d, scatter_to=None):
+                    n_chunks, s_loc, s_frame, s_b, s_work, s_d, scatter_to=None, split_slot=None,
+                    split_buf=None):
     """Nodal forces and moments of all BT shells for one step.
 
     Inputs: ``xyz`` (n_nodes, 3) end-of-step positions (mm), ``vel``, ``omg`` mid-step velocities (mm/ms) and
@@ -170,7 +171,8 @@ def shell_bt_forces(xyz, vel, omg, conn, emat, mat_kind, mat_p, e_rho, e_c, e_th
     Outputs: ``fe`` (n_el, 4, 6) global nodal forces (kN) and moments (kN mm), ``dte``, ``err``.
     ``scatter_to`` (n_nodes, 6), only on one thread: the nodal forces and moments are added to it node by node
     instead of being written to ``fe``, in the order in which the gather sums ``fe`` (see
-    :func:`ribwork.solver.elements.hex8.hex8_forces`), so a zeroed ``scatter_to`` ends with the gather's bits.
+    :func:`ribwork.solver.elements.hex8.hex8_forces`), so a zeroed ``scatter_to`` ends with the gather's bits; on
+    more threads with ``split_slot`` (n_el, 4) and ``split_buf`` (rows, 6) as there.
     """
     n_el = conn.shape[0]
     chunk = (n_el + n_chunks - 1) // n_chunks
@@ -180,11 +182,12 @@ def shell_bt_forces(xyz, vel, omg, conn, emat, mat_kind, mat_p, e_rho, e_c, e_th
     back_rows = back.reshape(n_el * n_layer, 6)
     epsp_rows = epsp.reshape(n_el * n_layer, epsp.shape[2])
     for ch in prange(n_chunks):
-        loc = s_loc[ch]
-        frame = s_frame[ch]
-        bm = s_b[ch]
-        work = s_work[ch]
-        d = s_d[ch]
+        row = ch * (s_loc.shape[0] // n_chunks)  # workspaces apart, as in hex8_forces
+        loc = s_loc[row]
+        frame = s_frame[row]
+        bm = s_b[row]
+        work = s_work[row]
+        d = s_d[row]
         for e in range(ch * chunk, min(n_el, (ch + 1) * chunk)):
             tri = conn[e, 2] == conn[e, 3]
             m = emat[e]
@@ -323,6 +326,16 @@ def shell_bt_forces(xyz, vel, omg, conn, emat, mat_kind, mat_p, e_rho, e_c, e_th
                     fe[e, i, 4] = e1y * mx + e2y * my
                     fe[e, i, 5] = e1z * mx + e2z * my
                 else:
+                    if split_slot is not None:
+                        r = split_slot[e, i]
+                        if r >= 0:
+                            split_buf[r, 0] = e1x * fx + e2x * fy + e3x * fz
+                            split_buf[r, 1] = e1y * fx + e2y * fy + e3y * fz
+                            split_buf[r, 2] = e1z * fx + e2z * fy + e3z * fz
+                            split_buf[r, 3] = e1x * mx + e2x * my
+                            split_buf[r, 4] = e1y * mx + e2y * my
+                            split_buf[r, 5] = e1z * mx + e2z * my
+                            continue
                     n = conn[e, i]
                     scatter_to[n, 0] += e1x * fx + e2x * fy + e3x * fz
                     scatter_to[n, 1] += e1y * fx + e2y * fy + e3y * fz
