@@ -115,7 +115,8 @@ def control(threads: int, n: int = 200_000) -> dict:
     for _ in range(5):
         _control_kernel(a, out)
     wall = time.perf_counter() - t0
-    return {"model": "control_parallel_loop", "hexahedra": 0, "shells": 0, "threads": threads, "cycles": 5,
+    return {"model": "control_parallel_loop", "hexahedra": 0, "shells": 0, "threads": threads,
+            "buffered_hex_rows": 0, "buffered_shell_rows": 0, "cycles": 5,
             "wall_seconds": wall, "element_cycles_per_second": 5 * n / wall,
             "microseconds_per_element_cycle": 1e6 * wall / (5 * n),
             "per_core_element_cycles_per_second": 5 * n / wall / threads}
