@@ -31,8 +31,10 @@ class RibSegmentSettings:
     side: str = "L"  # which rib of each level is tested (L or R; the mesh is symmetric)
     velocity: float = 1.0  # mm/ms (= m/s) of the anterior bracket along d after the ramp (dynamic rate)
     # the quasi-static test (2 mm/s) is run time-scaled at quasi_static_velocity, with the Cowper-Symonds C
-    # multiplied by the same factor so that strain rate / C, hence the rate effect, is the test's
-    quasi_static_velocity: float = 1.0  # mm/ms of the time-scaled quasi-static run
+    # multiplied by the same factor so that strain rate / C, hence the rate effect, is the test's. At 1 mm/ms the
+    # rib's force where it yields still depends on the speed (rib 2, default mesh: the scaling check 3.7 % off at
+    # 15 mm, past its 3 % tolerance); at 0.5 mm/ms it passes (docs/rib-segment-scaling.md)
+    quasi_static_velocity: float = 0.5  # mm/ms of the time-scaled quasi-static run
     quasi_static_test_velocity: float = 0.002  # mm/ms (= 2 mm/s), the test's quasi-static speed
     quasi_static_ramp_time: float = 10.0  # ms of the quasi-static run's speed ramp (longer than the rib's period)
     rates: list[str] = field(default_factory=lambda: ["dynamic", "quasi_static"])  # rates the workflow runs

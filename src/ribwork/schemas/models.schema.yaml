@@ -112,10 +112,12 @@ properties:
         description: mm/ms (= m/s), the anterior bracket's speed along d after the ramp (dynamic rate).
       quasi_static_velocity:
         type: number
-        default: 1.0
+        default: 0.5
         description: >
           mm/ms, the bracket's speed in the time-scaled quasi-static run; the Cowper-Symonds C is multiplied by
-          quasi_static_velocity / quasi_static_test_velocity so that the rate effect is the test's.
+          quasi_static_velocity / quasi_static_test_velocity so that the rate effect is the test's. The slowest
+          speed whose run passes the scaling check on the default mesh (docs/rib-segment-scaling.md: 1 mm/ms
+          misses it where the rib yields).
       quasi_static_test_velocity:
         type: number
         default: 0.002
