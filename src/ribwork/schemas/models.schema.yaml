@@ -115,9 +115,9 @@ properties:
         default: 0.5
         description: >
           mm/ms, the bracket's speed in the time-scaled quasi-static run; the Cowper-Symonds C is multiplied by
-          quasi_static_velocity / quasi_static_test_velocity so that the rate effect is the test's. The slowest
-          speed whose run passes the scaling check on the default mesh (docs/rib-segment-scaling.md: 1 mm/ms
-          misses it where the rib yields).
+          quasi_static_velocity / quasi_static_test_velocity so that the rate effect is the test's. The faster of
+          the two speeds tried (1 and 0.5 mm/ms) whose run passes the scaling check on the default mesh
+          (docs/rib-segment-scaling.md: 1 mm/ms misses it where the rib yields).
       quasi_static_test_velocity:
         type: number
         default: 0.002
