@@ -286,7 +286,7 @@ class Simulation(AssembledModel, OutputHistory):
     def _forces(self, dt):
         k = self.k
         split = self._split_scatter()
-        n_chunks = N_CHUNKS if split is None else split.groups
+        n_chunks = N_CHUNKS if split.groups == 1 else split.groups
         hex_args = (self.x, self.v, self.conn, self.emat, self.mat_kind, self.mat_p, self.e_rho, self.e_c, self.e_ihq,
                     self.e_qh, self.q1, self.q2, dt, self.sig, self.back, self.epsp, self.hgq, self.eroded, self.fe,
                     self.dte, self.eint, self.ehg, self.evol, self.err, n_chunks, self.s_x, self.s_v, self.s_b,
@@ -303,16 +303,12 @@ class Simulation(AssembledModel, OutputHistory):
         # shells' sums are kept apart and added to the hexahedra's once.
         self.fint.fill(0.0)
         if self.conn.shape[0]:
-            if split is None:
-                k.hex8_forces(*hex_args)
-            else:
-                k.hex8_forces(*hex_args, split.hex.slot, split.hex_buf)
+            k.hex8_forces(*hex_args, split.hex.slot, split.hex_buf)
+            if split.groups > 1:
                 k.add_split(split.hex_buf, split.hex.node, split.hex.ptr, self.fint)
         if self.sconn.shape[0]:
-            if split is None:
-                k.shell_bt_forces(*shell_args)
-            else:
-                k.shell_bt_forces(*shell_args, split.shell.slot, split.shell_buf)
+            k.shell_bt_forces(*shell_args, split.shell.slot, split.shell_buf)
+            if split.groups > 1:
                 k.add_split(split.shell_buf, split.shell.node, split.shell.ptr, self.s_nodal)
             k.add_shell_nodal(self.s_nodal, self.fint, self.mom)
         # only *LOAD_NODE_SET and body loads write fext: without body loads only the loaded entries need clearing
@@ -332,13 +328,18 @@ class Simulation(AssembledModel, OutputHistory):
             tie_forces(self.fext, self.tie_slave, self.tie_master, self.tie_w)
 
     def _split_scatter(self):
-        """The scatter's layout for the element kernels' thread count, or None when one thread adds to the nodes
-        alone (one thread, or the serial builds of a small model); built once per thread count."""
+        """The scatter's layout for the element kernels' thread count, built once per thread count; with one group
+        (one thread, or the serial builds of a small model) an empty one: one thread adds to every node itself, and
+        the kernels get arrays of the same types on every thread count, so they are compiled once."""
         groups = numba.get_num_threads() if self.k.parallel_elements else 1
-        if groups == 1:
-            return None
         cached = self._split_layouts.get(groups)
-        if cached is None:
+        if cached is None and groups == 1:
+            cached = types.SimpleNamespace(
+                groups=1, hex=types.SimpleNamespace(slot=np.zeros((0, 8), np.int64), rows=0),
+                shell=types.SimpleNamespace(slot=np.zeros((0, 4), np.int64), rows=0),
+                hex_buf=np.zeros((0, 3)), shell_buf=np.zeros((0, 6)))
+            self._split_layouts[1] = cached
+        elif cached is None:
             hex_split = ig.split_scatter(self.conn, self.n, groups)
             shell_split = ig.split_scatter(self.sconn, self.n, groups)
             cached = types.SimpleNamespace(groups=groups, hex=hex_split, shell=shell_split,

@@ -148,10 +148,14 @@ def case_hex_rotation(work_dir, quick=True, ihq=5, qh=0.1) -> CaseResult:
     scratch = [np.zeros((nch, 8, 3)), np.zeros((nch, 8, 3)), np.zeros((nch, 3, 8)), np.zeros((nch, 4, 8)),
                np.zeros((nch, 6)), np.zeros((nch, 3)), np.zeros((nch, 4, 3))]
 
+    # the nodal forces are added to a nodal array with an empty split layout, as the time loop on one thread adds
+    # them, so that this case runs the kernel build the time loop compiles
+    nodal, split = np.zeros((len(x), 3)), (np.zeros((0, 8), np.int64), np.zeros((0, 3)))
+
     def step(x_new, vel, _omega, dt):
         hex8_forces(x_new, vel, conn, np.zeros(ne, np.int64), np.array([kind]), row[None], np.full(ne, RHO),
                     np.full(ne, C_D), np.full(ne, ihq, np.int64), np.full(ne, qh), 0.0, 0.0, dt, sig, state[0],
-                    state[1], hgq, *state[2:], nch, *scratch)
+                    state[1], hgq, *state[2:], nch, *scratch, nodal, *split)
 
     x, angles, smax = _rotate_rigidly(x, axis, step, sig)
     r.add("largest stress after 360 degrees / E", smax[-1], 0.0, 1e-9,
@@ -433,11 +437,13 @@ def case_shell_rotation(work_dir, quick=True) -> CaseResult:
     scratch = [np.zeros((nch, 4, 8)), np.zeros((nch, 3, 3)), np.zeros((nch, 2, 4)), np.zeros((nch, 13)),
                np.zeros((nch, 6))]
 
+    nodal, split = np.zeros((len(x), 6)), (np.zeros((0, 4), np.int64), np.zeros((0, 6)))  # as in hex_rotation
+
     def step(x_new, vel, omega, dt):
         shell_bt_forces(x_new, vel, omega, conn, np.zeros(ne, np.int64), np.array([kind]), row[None],
                         np.full(ne, RHO), np.full(ne, 2000.0), np.full(ne, 0.5), np.full(ne, 3, np.int64),
                         np.zeros(ne, np.int64), z[None], w[None], np.full(ne, 5 / 6), np.full(ne, 0.1), dt, sig,
-                        *state, *out, nch, *scratch)
+                        *state, *out, nch, *scratch, nodal, *split)
 
     x, angles, smax = _rotate_rigidly(x, axis, step, sig)
     r.add("largest stress after 360 degrees / E", smax[-1], 0.0, 1e-9,
@@ -1415,7 +1421,10 @@ def run_verification_suite(cases_csv, throughput_csv, figures, settings=None, th
                                 f"<case>.png per verification case run ({', '.join(names)}); declare exactly those "
                                 "(solver.smk: expand over ribwork.solver.verification_cases.CASE_NAMES)")
     threads = max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS))
-    numba.set_num_threads(threads)
+    # The cases' models are small, so they run on one thread, with the kernel builds every one-thread run uses
+    # (on more threads a small model takes the serial twins, another 10-15 s of compilation); the thread count
+    # is the throughput table's.
+    numba.set_num_threads(1)
     rows = []
     with tempfile.TemporaryDirectory(prefix="ribwork-verification-") as work:
         for case in selected:
@@ -1426,6 +1435,7 @@ def run_verification_suite(cases_csv, throughput_csv, figures, settings=None, th
                                         "passed", "reference source"])
     # Four significant digits: the table is read by people (the report); pass/fail is decided above.
     write_csv(cases_csv, table, float_format="%.4g")
+    numba.set_num_threads(threads)
     n_el = throughput_elements or (20_000 if quick else 50_000)
     tp = throughput_table(n_el, tuple(sorted({1, threads})), cycles=100 if quick else 200)
     write_csv(throughput_csv, tp.round({"wall_seconds": 3, "element_cycles_per_second": 0,

@@ -179,6 +179,11 @@ def hex8_forces(xyz, vel, conn, emat, mat_kind, mat_p, e_rho, e_c, e_ihq, e_qh, 
     """
     n_el = conn.shape[0]
     chunk = (n_el + n_chunks - 1) // n_chunks
+    # an empty split_slot buffers nothing: one thread passes one, so that one compiled kernel serves every thread
+    # count (each distinct argument type is another compilation of this kernel, some 10-20 s)
+    buffered = False
+    if split_slot is not None:
+        buffered = split_slot.shape[0] > 0
     for ch in prange(n_chunks):
         # chunks far apart in the scratch rows: two threads' workspaces never share a cache line, however few
         # the chunks
@@ -392,7 +397,7 @@ def hex8_forces(xyz, vel, conn, emat, mat_kind, mat_p, e_rho, e_c, e_ihq, e_qh, 
                     fe[e, i, 1] = f1
                     fe[e, i, 2] = f2
                 else:
-                    if split_slot is not None:
+                    if split_slot is not None and buffered:
                         r = split_slot[e, i]
                         if r >= 0:
                             split_buf[r, 0] = f0

@@ -176,6 +176,11 @@ def shell_bt_forces(xyz, vel, omg, conn, emat, mat_kind, mat_p, e_rho, e_c, e_th
     """
     n_el = conn.shape[0]
     chunk = (n_el + n_chunks - 1) // n_chunks
+    # an empty split_slot buffers nothing: one thread passes one, so that one compiled kernel serves every thread
+    # count (each distinct argument type is another compilation of this kernel, some 10-20 s)
+    buffered = False
+    if split_slot is not None:
+        buffered = split_slot.shape[0] > 0
     # one row per (element, layer), addressed by index in the loop, not by row views (see mat003_update_at)
     n_layer = sig.shape[1]
     sig_rows = sig.reshape(n_el * n_layer, 6)
@@ -326,7 +331,7 @@ def shell_bt_forces(xyz, vel, omg, conn, emat, mat_kind, mat_p, e_rho, e_c, e_th
                     fe[e, i, 4] = e1y * mx + e2y * my
                     fe[e, i, 5] = e1z * mx + e2z * my
                 else:
-                    if split_slot is not None:
+                    if split_slot is not None and buffered:
                         r = split_slot[e, i]
                         if r >= 0:
                             split_buf[r, 0] = e1x * fx + e2x * fy + e3x * fz
