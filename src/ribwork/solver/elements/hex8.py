@@ -175,7 +175,8 @@ def hex8_forces(xyz, vel, conn, emat, mat_kind, mat_p, e_rho, e_c, e_ihq, e_qh, 
     read back. With more threads two chunks could add to one node at once, so there ``split_slot`` (n_el, 8) and
     ``split_buf`` come with it (:func:`ribwork.solver.integrate.split_scatter`, one chunk per thread): a
     contribution with a row >= 0 is written to that row of ``split_buf`` instead, for
-    :func:`ribwork.solver.integrate.add_split` to add in order after the kernel, again with the gather's bits.
+    :func:`ribwork.solver.integrate.add_split` to add in order after the kernel, again with the gather's bits. One
+    thread passes an empty ``split_slot`` (0, 8), so that every thread count runs the same compiled kernel.
     """
     n_el = conn.shape[0]
     chunk = (n_el + n_chunks - 1) // n_chunks

@@ -172,7 +172,8 @@ def shell_bt_forces(xyz, vel, omg, conn, emat, mat_kind, mat_p, e_rho, e_c, e_th
     ``scatter_to`` (n_nodes, 6), only on one thread: the nodal forces and moments are added to it node by node
     instead of being written to ``fe``, in the order in which the gather sums ``fe`` (see
     :func:`ribwork.solver.elements.hex8.hex8_forces`), so a zeroed ``scatter_to`` ends with the gather's bits; on
-    more threads with ``split_slot`` (n_el, 4) and ``split_buf`` (rows, 6) as there.
+    more threads with ``split_slot`` (n_el, 4) and ``split_buf`` (rows, 6) as there (an empty ``split_slot`` (0, 4) on
+    one thread).
     """
     n_el = conn.shape[0]
     chunk = (n_el + n_chunks - 1) // n_chunks
