@@ -7,7 +7,8 @@ import yaml
 from ribwork.cluster.benchmarks import read_benchmark
 from ribwork.cluster.jobs import PlannedJob, planned_jobs
 from ribwork.cluster.profile import (GENERATED_MARKER, Margins, RuleNeed, SnakemakeOverhead, check_profile,
-                                     diagnose_kills, request_for, rule_needs, write_profile_resources)
+                                     diagnose_kills, measured_source, recorded_overhead, request_for, rule_needs,
+                                     with_recorded_needs, write_profile_resources)
 from ribwork.cluster.slurm import Partition, job_end_from_log, parse_sinfo, slurm_minutes
 from ribwork.errors import RibworkInputError
 
@@ -122,6 +123,26 @@ def test_writing_resources_keeps_the_hand_written_head(tmp_path):
     # 1.5 * 200 + 600 = 900 MB; 2 * 10 + 20 + 60 = 100 s -> 2 min
     assert loaded["set-resources"] == {"a": {"mem_mb": 900, "runtime": 2, "cpus_per_task": 2}}
     assert (profile / "measured.csv").read_text(encoding="utf-8").splitlines()[1] == "a,1,2,10.0,15.0,200,900,2"
+
+
+def test_a_later_run_merges_with_the_recorded_measurements(tmp_path):
+    """--keep-measured: each rule keeps the larger of its recorded and new need, rules the new run did not measure
+    keep theirs, rules the workflow no longer has are dropped; the recorded Snakemake overhead is read back."""
+    profile = tmp_path / "slurm"
+    profile.mkdir()
+    (profile / "config.yaml").write_text("executor: slurm\n", encoding="utf-8")
+    overhead, margins = SnakemakeOverhead(rss_mb=231.0, wall_s=4.0), Margins()
+    recorded = [RuleNeed("a", 2, 1, 100.0, 90.0, 300.0), RuleNeed("b", 1, 2, 10.0, 15.0, 200.0),
+                RuleNeed("gone", 1, 1, 1.0, 1.0, 50.0)]
+    write_profile_resources(profile, [request_for(n, overhead, margins) for n in recorded], overhead, margins,
+                            "an earlier run")
+    now = [RuleNeed("a", 1, 1, 150.0, 80.0, 250.0), RuleNeed("c", 3, 1, 5.0, 4.0, 100.0)]
+    merged = {n.rule: n for n in with_recorded_needs(profile, now, {"a", "b", "c"})}
+    assert sorted(merged) == ["a", "b", "c"]
+    assert merged["a"] == RuleNeed("a", 2, 1, 150.0, 90.0, 300.0)
+    assert merged["b"] == recorded[1] and merged["c"] == now[1]
+    assert recorded_overhead(profile) == overhead
+    assert measured_source(profile) == "an earlier run"
 
 
 def test_sinfo_and_slurm_times_are_read():

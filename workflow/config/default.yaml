@@ -89,6 +89,9 @@ models:                    # whole-ribcage deck from mesh, thickness and data/ma
     levels: [2, 3, 4]
     rates: [dynamic, quasi_static]
     calibration_points: 2  # the two ends of the cortical-E range
+    mesh_convergence:      # ribs 4 and 8 rerun on the quick configuration's mesh (5-mm elements, 8 nodes around)
+      levels: [4, 8]
+      mesh_config: workflow/config/quick.yaml
   rib_ring:                # Kindig 2010 rib ring pushed at the sternum, 22 mm (time scaled, Cowper-Symonds C x the scale)
     # At this time scale the run is NOT quasi-static, and the study's ratios are not to be compared with the
     # paper's: the ring (about 0.75 N/mm at the loader, carrying ribs, cartilages and sternal section) has a

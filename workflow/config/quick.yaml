@@ -75,6 +75,8 @@ models:                    # whole-ribcage deck from mesh, thickness and data/ma
     scaling_check_displacement: 0.02  # mm: the halved-scaling rerun's code path, not the evidence
     calibration_rate: quasi_static    # the calibration protocol's code path on the quick runs
     calibration_points: 2
+    mesh_convergence:      # this is the coarse mesh the default configuration's study compares with
+      levels: []
   rib_ring:                # Kindig 2010 rib ring: a check of deck, run and study, not a validation
     levels: [3]
     study_level: 3

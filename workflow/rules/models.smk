@@ -286,5 +286,149 @@ rule rib_segment_report:
         CALL
 
 
+# Mesh convergence: the compared levels on the mesh another configuration's meshing and thickness sections build
+# from this workflow's surfaces and thickness atlas, against the same levels on this workflow's mesh.
+RIB_SEGMENT_CONVERGENCE = RIB_SEGMENT.mesh_convergence
+CONVERGENCE_DIR = "results/studies/rib_segment/mesh_convergence"
+CONVERGENCE_LEVELS = [f"{level:02d}" for level in RIB_SEGMENT_CONVERGENCE.levels]
+if CONVERGENCE_LEVELS:
+    CONVERGENCE_CONFIG = load_config(repo_path(RIB_SEGMENT_CONVERGENCE.mesh_config))
+    CONVERGENCE_RIB_VTUS = [f"{CONVERGENCE_DIR}/mesh/rib_{s}{n:02d}.vtu" for s in MESH_SIDES for n in MESH_LEVELS]
+
+    use rule mesh_ribcage as rib_segment_convergence_mesh with:
+        output:
+            ribcage_vtu=f"{CONVERGENCE_DIR}/mesh/ribcage.vtu",
+            rib_vtus=CONVERGENCE_RIB_VTUS,
+            deck=f"{CONVERGENCE_DIR}/mesh/ribcage.k",
+            parts_csv=f"{CONVERGENCE_DIR}/mesh/parts.csv",
+            quality_csv=f"{CONVERGENCE_DIR}/mesh/quality.csv",
+            counts_csv=f"{CONVERGENCE_DIR}/mesh/element_counts.csv",
+            symmetry_csv=f"{CONVERGENCE_DIR}/mesh/symmetry.csv",
+            timings_csv=f"{CONVERGENCE_DIR}/mesh/timings.csv",
+        params:
+            **ribwork_call("ribwork.meshing.ribcage:mesh_ribcage"),
+            settings=CONVERGENCE_CONFIG["meshing"],
+        log:
+            "logs/studies/rib_segment_convergence_mesh.log",
+        benchmark:
+            "benchmarks/studies/rib_segment_convergence_mesh.tsv"
+
+    use rule thickness_coordinates as rib_segment_convergence_coordinates with:
+        input:
+            rib_meshes=CONVERGENCE_RIB_VTUS,
+        output:
+            coordinates_csv=f"{CONVERGENCE_DIR}/thickness/rib_coordinates.csv",
+            axis_csv=f"{CONVERGENCE_DIR}/thickness/centroidal_axes.csv",
+            axis_points_csv=f"{CONVERGENCE_DIR}/thickness/centroidal_axis_points.csv",
+        params:
+            **ribwork_call("ribwork.thickness.mapping:map_coordinates"),
+            settings=CONVERGENCE_CONFIG["thickness"],
+        log:
+            "logs/studies/rib_segment_convergence_coordinates.log",
+        benchmark:
+            "benchmarks/studies/rib_segment_convergence_coordinates.tsv"
+
+    # the workflow's atlas (the thickness as a function of (s, t)) on the other mesh's cortical nodes
+    use rule map_thickness as rib_segment_convergence_thickness with:
+        input:
+            atlas_csv=thickness_atlas_csv(),
+            coordinates_csv=f"{CONVERGENCE_DIR}/thickness/rib_coordinates.csv",
+            rib_meshes=CONVERGENCE_RIB_VTUS,
+        output:
+            nodal_csv=f"{CONVERGENCE_DIR}/thickness/nodal_thickness.csv",
+            vtu=f"{CONVERGENCE_DIR}/thickness/ribcage_thickness.vtu",
+            keyword_file=f"{CONVERGENCE_DIR}/thickness/rib_shell_thickness.k",
+        params:
+            **ribwork_call("ribwork.thickness.mapping:map_thickness"),
+            settings=CONVERGENCE_CONFIG["thickness"],
+        log:
+            "logs/studies/rib_segment_convergence_thickness.log",
+        benchmark:
+            "benchmarks/studies/rib_segment_convergence_thickness.tsv"
+
+
+def rib_segment_convergence_mesh_files(wildcards):
+    """The mesh, thickness cards and (s, t) of the run's mesh: the other configuration's or the workflow's."""
+    if wildcards.mesh == "other":
+        return {"mesh_deck": f"{CONVERGENCE_DIR}/mesh/ribcage.k", "parts_csv": f"{CONVERGENCE_DIR}/mesh/parts.csv",
+                "thickness_deck": f"{CONVERGENCE_DIR}/thickness/rib_shell_thickness.k",
+                "rib_coordinates_csv": f"{CONVERGENCE_DIR}/thickness/rib_coordinates.csv"}
+    return {"mesh_deck": "results/mesh/ribcage.k", "parts_csv": "results/mesh/parts.csv",
+            "thickness_deck": "results/thickness/rib_shell_thickness.k",
+            "rib_coordinates_csv": "results/thickness/rib_coordinates.csv"}
+
+
+rule rib_segment_convergence_run:
+    input:
+        unpack(rib_segment_convergence_mesh_files),
+        materials_csv=RIB_SEGMENT_MATERIALS,
+    output:
+        segment_deck=f"{CONVERGENCE_DIR}/{{mesh}}/level_{{level}}/segment.k",
+        frame_csv=f"{CONVERGENCE_DIR}/{{mesh}}/level_{{level}}/frame.csv",
+        curve_csv=f"{CONVERGENCE_DIR}/{{mesh}}/level_{{level}}/curve.csv",
+        energies_csv=f"{CONVERGENCE_DIR}/{{mesh}}/level_{{level}}/energies.csv",
+        fracture_csv=f"{CONVERGENCE_DIR}/{{mesh}}/level_{{level}}/fracture.csv",
+        summary_csv=f"{CONVERGENCE_DIR}/{{mesh}}/level_{{level}}/summary.csv",
+    wildcard_constraints:
+        mesh="other|workflow",
+        level=r"\d\d",
+    params:
+        **ribwork_call("ribwork.models.rib_segment_convergence:run_convergence_case"),
+        settings=MODELS,
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=240,
+    log:
+        "logs/studies/rib_segment_convergence_{mesh}_{level}.log",
+    benchmark:
+        "benchmarks/studies/rib_segment_convergence_{mesh}_{level}.tsv"
+    script:
+        CALL
+
+
+def _convergence_reuses_the_study(level):
+    """Whether the workflow runs this level at the compared rate: its run is then the workflow mesh's (the same
+    deck), else the convergence study runs it."""
+    return level in RIB_SEGMENT_LEVELS and RIB_SEGMENT_CONVERGENCE.rate in RIB_SEGMENT_RATES
+
+
+def _convergence_workflow_run(level, name):
+    if _convergence_reuses_the_study(level):
+        return f"results/studies/rib_segment/level_{level}/{RIB_SEGMENT_CONVERGENCE.rate}/{name}"
+    return f"{CONVERGENCE_DIR}/workflow/level_{level}/{name}"
+
+
+def _convergence_workflow_frame(level):
+    if _convergence_reuses_the_study(level):
+        return f"results/models/rib_segment/level_{level}/{RIB_SEGMENT_CONVERGENCE.rate}/frame.csv"
+    return f"{CONVERGENCE_DIR}/workflow/level_{level}/frame.csv"
+
+
+rule rib_segment_mesh_convergence:
+    input:
+        workflow_curves=[_convergence_workflow_run(level, "curve.csv") for level in CONVERGENCE_LEVELS],
+        workflow_summaries=[_convergence_workflow_run(level, "summary.csv") for level in CONVERGENCE_LEVELS],
+        workflow_frames=[_convergence_workflow_frame(level) for level in CONVERGENCE_LEVELS],
+        other_curves=[f"{CONVERGENCE_DIR}/other/level_{level}/curve.csv" for level in CONVERGENCE_LEVELS],
+        other_summaries=[f"{CONVERGENCE_DIR}/other/level_{level}/summary.csv" for level in CONVERGENCE_LEVELS],
+        other_frames=[f"{CONVERGENCE_DIR}/other/level_{level}/frame.csv" for level in CONVERGENCE_LEVELS],
+    output:
+        convergence_csv="results/studies/rib_segment/mesh_convergence.csv",
+        summary_md="results/studies/rib_segment/mesh_convergence.md",
+        **({"figure_png": "results/studies/rib_segment/mesh_convergence.png"} if CONVERGENCE_LEVELS else {}),
+    params:
+        **ribwork_call("ribwork.models.rib_segment_convergence:compare_meshes"),
+        settings=MODELS,
+        mesh_config=RIB_SEGMENT_CONVERGENCE.mesh_config,
+    log:
+        "logs/studies/rib_segment_mesh_convergence.log",
+    benchmark:
+        "benchmarks/studies/rib_segment_mesh_convergence.tsv"
+    script:
+        CALL
+
+
 if RIB_SEGMENT_LEVELS:
     REPORT_STAGE_INPUTS.extend(rules.rib_segment_report.output)
+    REPORT_STAGE_INPUTS.extend(rules.rib_segment_mesh_convergence.output)

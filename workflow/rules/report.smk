@@ -198,6 +198,7 @@ rule findings_rib_segment:
     input:
         ratings_csv="results/studies/rib_segment/ratings.csv",
         stiffness_csv="results/studies/rib_segment/stiffness.csv",
+        convergence_csv="results/studies/rib_segment/mesh_convergence.csv",
     output:
         **findings_output("rib_segment"),
     params:

@@ -14,7 +14,9 @@ def _configfiles(args) -> list[str]:
 
 def _resources(args: argparse.Namespace) -> int:
     from ribwork.cluster.jobs import planned_jobs
-    from ribwork.cluster.profile import (Margins, measure_snakemake_overhead, request_for, rule_needs,
+    from ribwork.cluster.profile import (Margins, measure_snakemake_overhead, measured_source,
+                                         recorded_overhead,
+                                         request_for, rule_needs, with_recorded_needs,
                                          write_profile_resources)
     from ribwork.config import load_config
     from ribwork.errors import RibworkInputError
@@ -27,15 +29,26 @@ def _resources(args: argparse.Namespace) -> int:
     if not needs:
         raise RibworkInputError(f"{', '.join(map(str, run_dirs))}: no benchmark files of this workflow there "
                                 "(benchmarks/<stage>/*.tsv); give --run-dir the working directory of a finished run")
+    measured_here, jobs_here = len(needs), sum(n.jobs for n in needs)
+    if args.keep_measured:
+        needs = with_recorded_needs(args.profile, needs, {j.rule for j in jobs})
+        unmeasured = sorted(set(unmeasured) - {n.rule for n in needs})
     overhead = measure_snakemake_overhead(args.snakefile, run_dir, configfiles)
+    recorded = recorded_overhead(args.profile) if args.keep_measured else None
+    if recorded is not None:  # the larger of the two, as for the rules' own needs
+        overhead = type(overhead)(rss_mb=max(overhead.rss_mb, recorded.rss_mb),
+                                  wall_s=max(overhead.wall_s, recorded.wall_s))
     margins = Margins()
     requests = [request_for(n, overhead, margins) for n in needs]
     newest = max((d / j.benchmark).stat().st_mtime for j in jobs for d in run_dirs
                  if j.benchmark and (d / j.benchmark).exists())
     names = ", ".join(load_config(p)["name"] for p in configfiles) or "default"
     runs = "a run" if len(run_dirs) == 1 else f"{len(run_dirs)} runs"
-    source = (f"benchmarks of {runs} of configuration '{names}' ({sum(n.jobs for n in needs)} measured jobs, "
+    source = (f"benchmarks of {runs} of configuration '{names}' ({jobs_here} measured jobs, "
               f"newest {dt.datetime.fromtimestamp(newest, dt.timezone.utc):%Y-%m-%d %H:%M} UTC)")
+    if args.keep_measured:
+        source = (f"{measured_source(args.profile)}; with {measured_here} rule(s) remeasured from {source}, each "
+                  "rule's largest need of the two kept")
     write_profile_resources(args.profile, requests, overhead, margins, source)
     print(f"{args.profile}/config.yaml: set-resources for {len(requests)} rule(s) from {source}")
     for req in requests:
@@ -93,6 +106,10 @@ def register(subparsers) -> None:
     res.add_argument("--run-dir", required=True, nargs="+",
                      help="working directory of the measured run (holds benchmarks/); several: each job's largest "
                           "measurement over them (e.g. a full run and a later run of the rules added since)")
+    res.add_argument("--keep-measured", action="store_true",
+                     help="merge with measured.csv: every rule keeps the larger of its recorded and its new "
+                          "measurement (a run of only the rules added since, when the earlier runs' folders "
+                          "are gone)")
     res.set_defaults(func=_resources)
 
     chk = sub.add_parser("check", help="refuse, before anything is submitted, a rule without resources or a "

@@ -10,6 +10,7 @@ from __future__ import annotations
 import csv
 import io
 import math
+import re
 import resource
 import subprocess
 import sys
@@ -215,6 +216,46 @@ def load_measured(profile_dir: str | Path) -> dict[str, dict[str, str]]:
         return {}
     with path.open(encoding="utf-8", newline="") as handle:
         return {row["rule"]: row for row in csv.DictReader(handle)}
+
+
+def with_recorded_needs(profile_dir: str | Path, measured_now: list[RuleNeed], rules: set[str]) -> list[RuleNeed]:
+    """``measured_now`` merged with the needs ``measured.csv`` records for the rules of ``rules``, each rule with
+    the largest of both (as for several run folders): so a later run of only the rules added since keeps every
+    other rule's measurement when the earlier runs' folders are gone."""
+    merged = {n.rule: n for n in measured_now}
+    for rule, row in load_measured(profile_dir).items():
+        if rule not in rules:
+            continue
+        recorded = RuleNeed(rule=rule, jobs=int(row["jobs"]), threads=int(row["threads"]),
+                            wall_s=float(row["wall_s"]), cpu_s=float(row["cpu_s"]),
+                            max_rss_mb=float(row["max_rss_mb"]))
+        now = merged.get(rule)
+        merged[rule] = recorded if now is None else RuleNeed(
+            rule=rule, jobs=max(now.jobs, recorded.jobs), threads=max(now.threads, recorded.threads),
+            wall_s=max(now.wall_s, recorded.wall_s), cpu_s=max(now.cpu_s, recorded.cpu_s),
+            max_rss_mb=max(now.max_rss_mb, recorded.max_rss_mb))
+    return [merged[rule] for rule in sorted(merged)]
+
+
+def recorded_overhead(profile_dir: str | Path) -> SnakemakeOverhead | None:
+    """The Snakemake process's peak memory and start-up time the profile's generated block was computed with
+    (None when it has no block)."""
+    path = Path(profile_dir) / "config.yaml"
+    text = path.read_text(encoding="utf-8") if path.exists() else ""
+    memory = re.search(r"^# mem_mb  = .* x (\d+(?:\.\d+)?) MB \(a Snakemake process", text, re.M)
+    start = re.search(r"^# runtime = .* x (\d+(?:\.\d+)?) s \(that process's start-up", text, re.M)
+    if not (memory and start):
+        return None
+    return SnakemakeOverhead(rss_mb=float(memory.group(1)), wall_s=float(start.group(1)))
+
+
+def measured_source(profile_dir: str | Path) -> str:
+    """What the profile's resources were measured from, as its generated block says (empty if it says nothing)."""
+    path = Path(profile_dir) / "config.yaml"
+    for line in path.read_text(encoding="utf-8").splitlines() if path.exists() else []:
+        if line.startswith("# Measured: "):
+            return line[len("# Measured: "):].rstrip(".")
+    return ""
 
 
 def _default_resources(profile: dict, overrides: dict[str, str]) -> dict:

@@ -24,6 +24,20 @@ RIB_SEGMENT_RATES = ("dynamic", "quasi_static")
 
 
 @dataclass(frozen=True)
+class MeshConvergenceSettings:
+    """The rib segment's mesh convergence: chosen levels rerun on the mesh another configuration's ``meshing`` and
+    ``thickness`` sections build from the workflow's own surfaces and thickness atlas (so only the discretisation
+    changes), their force at one end-to-end displacement compared with the workflow mesh's."""
+
+    levels: list[int] = field(default_factory=lambda: [4, 8])  # rib levels compared; [] for none
+    rate: str = "dynamic"  # the rate of the compared runs (the dynamic run reaches 20 mm soonest)
+    displacement: float = 20.0  # mm of end-to-end displacement at which the forces are compared
+    tolerance: float = 0.05  # largest |force difference| there, fraction of the workflow mesh's force
+    # the configuration whose meshing and thickness sections build the other mesh (relative to the repository)
+    mesh_config: str = "workflow/config/quick.yaml"
+
+
+@dataclass(frozen=True)
 class RibSegmentSettings:
     """The isolated-rib A-P bending test (Kindig 2009): one rib level alone, potted ends rigid, pinned to
     brackets, the anterior bracket driven along d. The same set-up serves every level."""
@@ -60,6 +74,7 @@ class RibSegmentSettings:
     cfc: float = 60.0  # SAE J211 channel frequency class of the force filter (Hz)
     energy_tolerance: float = 0.05  # largest |energy balance error| (fraction of the external work) of a passed run
     levels: list[int] = field(default_factory=lambda: [2, 3, 4, 5, 6, 7, 8, 9, 10])  # rib levels the workflow runs (dynamic)
+    mesh_convergence: MeshConvergenceSettings = field(default_factory=MeshConvergenceSettings)
 
 
 RIB_RING_PARAMETERS = ("cartilage_modulus", "joint_stiffness_scale", "sternum_modulus")
@@ -325,6 +340,13 @@ class ModelSettings(SectionSettings):
         if seg.path_stations < 5 or any(not 1 <= lv <= 12 for lv in seg.levels):
             raise RibworkInputError(f"{where}: rib_segment: 'path_stations' must be >= 5 and 'levels' rib levels "
                                     "1-12")
+        conv = seg.mesh_convergence
+        if (any(not 1 <= lv <= 12 for lv in conv.levels) or conv.rate not in RIB_SEGMENT_RATES
+                or not conv.displacement > 0 or not 0 < conv.tolerance < 1 or not conv.mesh_config):
+            raise RibworkInputError(f"{where}: rib_segment.mesh_convergence: 'levels' ({conv.levels}) must be rib "
+                                    f"levels 1-12, 'rate' ({conv.rate!r}) one of {', '.join(RIB_SEGMENT_RATES)}, "
+                                    f"'displacement' ({conv.displacement}) > 0 mm, 'tolerance' ({conv.tolerance}) "
+                                    "in (0, 1) and 'mesh_config' a configuration file")
         self.rib_ring.check(where)
         self.ribcage_loading.check(where)
         if not 0 < self.tssfac <= 1:

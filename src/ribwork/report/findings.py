@@ -242,10 +242,11 @@ def model_findings(summary_csv: str, ties_csv: str, smoke_summary_csv: str, find
 
 
 def rib_segment_findings(ratings_csv: str, stiffness_csv: str, findings_md: str, findings_json: str,
-                         min_inside: float = 0.9, min_iso: float = 0.8) -> None:
+                         convergence_csv: str | None = None, min_inside: float = 0.9, min_iso: float = 0.8) -> None:
     """The rib-segment runs against the Kindig (2009) corridors: how many blind levels meet the
     issue's target (inside the corridor over 90 % of the curve and ISO/TS 18571 >= 0.8), the
-    ratings per level, the force at the corridor's end, fractures."""
+    ratings per level, the force at the corridor's end, fractures; and the mesh convergence
+    (``convergence_csv``) where levels were compared."""
     ratings = _read_csv(ratings_csv, ["level", "rate", "iso18571", "corridor_fraction", "calibrated",
                                       "final_displacement_mm", "corridor_end_mm", "corridor_end_force_kN",
                                       "fracture_displacement_mm", "status"])
@@ -283,6 +284,16 @@ def rib_segment_findings(ratings_csv: str, stiffness_csv: str, findings_md: str,
         findings.append(Finding("Rib 2 / rib 3 initial stiffness", f"{ratio['model']:.2f}",
                                 f"(the corridors' averages {ratio['corridors']:.2f}; Kindig 2011 found 3-4)",
                                 3.0 <= ratio["model"] <= 4.0))
+    convergence = _read_csv(convergence_csv, ["level", "displacement_mm", "force_difference_fraction", "tolerance",
+                                              "within_tolerance"]) if convergence_csv else pd.DataFrame()
+    if len(convergence):
+        within = convergence["within_tolerance"].astype(str).str.lower().eq("true")
+        per_level = ", ".join(f"rib {int(r.level)} {100 * r.force_difference_fraction:.1f} %"
+                              for r in convergence.itertuples())
+        findings.append(Finding("Mesh convergence, force at D = "
+                                f"{convergence['displacement_mm'].max():g} mm",
+                                f"{per_level}", f"between the workflow's mesh and a coarser one (target: within "
+                                f"{100 * convergence['tolerance'].max():g} %)", bool(within.all())))
     write_findings("rib_segment", "Rib-segment validation", findings, findings_md, findings_json)
 
 

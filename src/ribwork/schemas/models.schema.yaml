@@ -219,6 +219,39 @@ properties:
           type: integer
         default: [2, 3, 4, 5, 6, 7, 8, 9, 10]
         description: Rib levels the workflow runs at the dynamic rate (the first one's set-up is pictured).
+      mesh_convergence:
+        type: object
+        description: >
+          Mesh convergence of the rib segment (ribwork.models.rib_segment_convergence): the levels rerun on the
+          mesh that another configuration's meshing and thickness sections build from this workflow's surfaces
+          and thickness atlas, their force at one end-to-end displacement compared with this mesh's.
+        additionalProperties: false
+        default: {}
+        properties:
+          levels:
+            type: array
+            items: {type: integer}
+            default: [4, 8]
+            description: Rib levels compared (1-12); an empty list runs no comparison.
+          rate:
+            type: string
+            enum: [dynamic, quasi_static]
+            default: dynamic
+            description: Rate of the compared runs (the dynamic one reaches the displacement soonest).
+          displacement:
+            type: number
+            default: 20.0
+            description: mm of end-to-end displacement at which the two meshes' forces are compared.
+          tolerance:
+            type: number
+            default: 0.05
+            description: Largest |force difference| there, as a fraction of this mesh's force.
+          mesh_config:
+            type: string
+            default: workflow/config/quick.yaml
+            description: >
+              Configuration file (relative to the repository) whose meshing and thickness sections build the
+              other mesh; the surfaces and the thickness atlas stay this workflow's.
   rib_ring:
     type: object
     description: >
