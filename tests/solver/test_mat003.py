@@ -147,3 +147,49 @@ def test_erosion_at_failure_strain(tmp_path):
     assert er.time.iloc[0] == pytest.approx(t_fail, rel=0.01)
     gl = pd.read_csv(tmp_path / "glstat.csv")
     assert gl.eroded_internal.iloc[-1] > 0 and gl.eroded_elements.iloc[-1] == 1
+
+
+@pytest.mark.parametrize("plane_stress", [False, True])
+def test_elastic_shortcut_is_the_return_mapping_bit_for_bit(plane_stress):
+    """The element kernels update a point whose trial stress stays under the rate-independent yield stress with
+    the scalar steps (elastic_trial / plane_stress_elastic_trial, filtered_rate of effective_rate) instead of the
+    return mapping: on such points the two must agree exactly (stresses, filtered rate, thickness rate), or the
+    kernels' results would depend on which path a point took."""
+    from ribwork.solver.materials import P_BETA, P_EP, P_G, P_LAM, P_RATE_WINDOW, P_SIGY
+    from ribwork.solver.materials.mat003 import (effective_rate, elastic_trial, filtered_rate,
+                                                 mat003_plane_stress_update_at, mat003_update_at,
+                                                 plane_stress_elastic_trial)
+
+    p = material_row(ex.plastic_kinematic(1, 2e-6, 14.7, 0.3, 0.0939, 1.665, 0.0, 0.0025, 7.0, 0.0, 0.0))[1]
+    mat_p = p.reshape(1, -1)
+    rng = np.random.default_rng(11)
+    n = 400
+    sig = rng.normal(0.0, 0.04, (n, 6))
+    back = rng.normal(0.0, 0.005, (n, 6))
+    if plane_stress:
+        sig[:, 2] = 0.0
+    epsp = np.column_stack([np.zeros(n), rng.uniform(0.0, 0.05, n)])
+    epsp[::7, 1] = 0.0  # a first step: the filter takes the instantaneous rate
+    dt, work = 4.5e-4, np.zeros(13)
+    shortcut = 0
+    for i in range(n):
+        d = rng.normal(0.0, 0.5, 6)
+        s, b = sig[i].copy(), back[i]
+        if plane_stress:
+            seq, n0, n1, n3, n4, n5, dz = plane_stress_elastic_trial(
+                p[P_LAM], p[P_G], dt, d[0], d[1], d[3], d[4], d[5], s[0], s[1], s[3], s[4], s[5], *b)
+            fast = np.array([n0, n1, 0.0, n3, n4, n5])
+            rate_d = (d[0], d[1], dz, d[3], d[4], d[5])
+        else:
+            *fast, seq = elastic_trial(p[P_LAM], p[P_G], dt, *d, *s, *b)
+            fast, dz, rate_d = np.array(fast), d[2], tuple(d)
+        rate = filtered_rate(epsp[i, 1], effective_rate(*rate_d), dt, p[P_RATE_WINDOW])
+        if plane_stress:
+            mat003_plane_stress_update_at(mat_p, 0, d, dt, sig, back, epsp, i, work)
+        else:
+            mat003_update_at(mat_p, 0, d, dt, sig, back, epsp, i)
+        if seq <= p[P_SIGY] + p[P_BETA] * p[P_EP] * 0.0:
+            shortcut += 1
+            assert epsp[i, 0] == 0.0
+            assert np.array_equal(sig[i], fast) and epsp[i, 1] == rate and d[2] == dz
+    assert 0.1 * n < shortcut < 0.9 * n  # both paths taken

@@ -36,9 +36,10 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ribwork.solver.materials import KIND_PLASTIC_KINEMATIC, KIND_RIGID, P_E, P_FS, P_G, P_LAM, P_NU
+from ribwork.solver.materials import (KIND_PLASTIC_KINEMATIC, KIND_RIGID, P_BETA, P_E, P_EP, P_FS, P_G, P_LAM,
+                                      P_NU, P_RATE_WINDOW, P_SIGY, P_SRC, P_VP)
 from ribwork.solver.materials.elastic import elastic_update
-from ribwork.solver.materials.mat003 import mat003_update_at
+from ribwork.solver.materials.mat003 import effective_rate, elastic_trial, filtered_rate, mat003_update_at
 
 # natural coordinates of the 8 nodes (LS-DYNA / FB numbering)
 XI = np.array([[-1, -1, -1], [1, -1, -1], [1, 1, -1], [-1, 1, -1],
@@ -317,7 +318,20 @@ def hex8_forces(xyz, vel, conn, emat, mat_kind, mat_p, e_rho, e_c, e_ihq, e_qh, 
                 _jaumann(sig, e, w, dt)
                 if kind == KIND_PLASTIC_KINEMATIC:
                     _jaumann(back, e, w, dt)
-                    mat003_update_at(mat_p, m, d, dt, sig, back, epsp, e)
+                    # a point whose trial stress stays under the rate-independent yield stress is elastic at any
+                    # rate: updated here with the return mapping's own scalar steps (the same bits), the others
+                    # by the return mapping (a call with array arguments, which costs more than this update)
+                    n0, n1, n2, n3, n4, n5, seq = elastic_trial(
+                        mat_p[m, P_LAM], mat_p[m, P_G], dt, d[0], d[1], d[2], d[3], d[4], d[5], sig[e, 0], sig[e, 1],
+                        sig[e, 2], sig[e, 3], sig[e, 4], sig[e, 5], back[e, 0], back[e, 1], back[e, 2], back[e, 3],
+                        back[e, 4], back[e, 5])
+                    if seq <= mat_p[m, P_SIGY] + mat_p[m, P_BETA] * mat_p[m, P_EP] * epsp[e, 0]:
+                        sig[e, 0], sig[e, 1], sig[e, 2], sig[e, 3], sig[e, 4], sig[e, 5] = n0, n1, n2, n3, n4, n5
+                        if mat_p[m, P_SRC] > 0.0 and not mat_p[m, P_VP] > 0.5 and epsp.shape[1] > 1:
+                            epsp[e, 1] = filtered_rate(epsp[e, 1], effective_rate(d[0], d[1], d[2], d[3], d[4], d[5]),
+                                                       dt, mat_p[m, P_RATE_WINDOW])
+                    else:
+                        mat003_update_at(mat_p, m, d, dt, sig, back, epsp, e)
                     if epsp[e, 0] >= mat_p[m, P_FS]:
                         eroded[e] = 1
                 else:

@@ -35,8 +35,10 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ribwork.solver.materials import KIND_PLASTIC_KINEMATIC, KIND_RIGID, P_E, P_FS, P_G, P_NU
-from ribwork.solver.materials.mat003 import mat003_plane_stress_update_at
+from ribwork.solver.materials import (KIND_PLASTIC_KINEMATIC, KIND_RIGID, P_BETA, P_E, P_EP, P_FS, P_G, P_LAM,
+                                      P_NU, P_RATE_WINDOW, P_SIGY, P_SRC, P_VP)
+from ribwork.solver.materials.mat003 import (effective_rate, filtered_rate, mat003_plane_stress_update_at,
+                                            plane_stress_elastic_trial)
 
 MAX_NIP = 10
 ERR_DEGENERATE = 2
@@ -250,7 +252,25 @@ def shell_bt_forces(xyz, vel, omg, conn, emat, mat_kind, mat_p, e_rho, e_c, e_th
                             for c in range(6):
                                 sig_rows[r, c] = 0.0
                         else:
-                            mat003_plane_stress_update_at(mat_p, m, d, dt, sig_rows, back_rows, epsp_rows, r, work)
+                            # the secant iteration's first pass, with the elastic thickness rate, for a point it
+                            # leaves elastic (sigma_zz within its tolerance, the trial stress under the
+                            # rate-independent yield stress), in its own scalar steps: the same bits without a call
+                            # with array arguments (see hex8_forces); every other point iterates
+                            seq, n0, n1, n3, n4, n5, dz = plane_stress_elastic_trial(
+                                mat_p[m, P_LAM], mat_p[m, P_G], dt, d[0], d[1], d[3], d[4], d[5], so0, so1, so3, so4,
+                                so5, back_rows[r, 0], back_rows[r, 1], back_rows[r, 2], back_rows[r, 3],
+                                back_rows[r, 4], back_rows[r, 5])
+                            if seq <= mat_p[m, P_SIGY] + mat_p[m, P_BETA] * mat_p[m, P_EP] * epsp_rows[r, 0]:
+                                sig_rows[r, 0], sig_rows[r, 1], sig_rows[r, 2] = n0, n1, 0.0
+                                sig_rows[r, 3], sig_rows[r, 4], sig_rows[r, 5] = n3, n4, n5
+                                d[2] = dz
+                                if mat_p[m, P_SRC] > 0.0 and not mat_p[m, P_VP] > 0.5 and epsp_rows.shape[1] > 1:
+                                    epsp_rows[r, 1] = filtered_rate(
+                                        epsp_rows[r, 1], effective_rate(d[0], d[1], dz, d[3], d[4], d[5]), dt,
+                                        mat_p[m, P_RATE_WINDOW])
+                            else:
+                                mat003_plane_stress_update_at(mat_p, m, d, dt, sig_rows, back_rows, epsp_rows, r,
+                                                              work)
                     else:
                         # *MAT_ELASTIC in plane stress: E/(1-nu^2) [[1, nu], [nu, 1]], shears 2G (sigma_zz = 0)
                         sig_rows[r, 0] += c_dt * (d[0] + nu * d[1])

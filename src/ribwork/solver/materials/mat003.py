@@ -89,6 +89,51 @@ def filter_gain(previous, dt, window):
 
 
 @njit(cache=True)
+def elastic_trial(lam, g, dt, d0, d1, d2, d3, d4, d5, s0, s1, s2, s3, s4, s5, b0, b1, b2, b3, b4, b5):
+    """The elastic trial stress of strain rate ``d`` over ``dt`` from stress ``s`` and its von Mises equivalent
+    relative to back stress ``b``: (s0', ..., s5', seq). Scalars in and out, so that an element kernel's elastic
+    points pay for no call with array arguments (each costs some 30 ns, more than the update itself); the return
+    mapping computes its trial with this function, so the two give the same bits."""
+    tr = (d0 + d1 + d2) * dt
+    s0 += lam * tr + 2.0 * g * d0 * dt
+    s1 += lam * tr + 2.0 * g * d1 * dt
+    s2 += lam * tr + 2.0 * g * d2 * dt
+    s3 += 2.0 * g * d3 * dt
+    s4 += 2.0 * g * d4 * dt
+    s5 += 2.0 * g * d5 * dt
+    pm = (s0 + s1 + s2) / 3.0
+    # xi = deviatoric trial stress minus back stress
+    x0, x1, x2 = s0 - pm - b0, s1 - pm - b1, s2 - pm - b2
+    x3, x4, x5 = s3 - b3, s4 - b4, s5 - b5
+    seq = math.sqrt(1.5 * (x0 * x0 + x1 * x1 + x2 * x2 + 2.0 * (x3 * x3 + x4 * x4 + x5 * x5)))
+    return s0, s1, s2, s3, s4, s5, seq
+
+
+@njit(cache=True)
+def plane_stress_elastic_trial(lam, g, dt, d0, d1, d3, d4, d5, s0, s1, s3, s4, s5, b0, b1, b2, b3, b4, b5):
+    """The first pass of :func:`mat003_plane_stress_update_at`'s secant iteration, in scalars: the elastic thickness
+    strain rate dz = -nu / (1 - nu) (d0 + d1) and :func:`elastic_trial` from sigma_zz = 0. Returns (seq, s0', s1',
+    s3', s4', s5', dz), with seq = inf where sigma_zz is not within the iteration's tolerance (the point iterates);
+    a point whose seq lies at or under its rate-independent yield stress is updated by these values exactly as the
+    iteration would update it."""
+    nu = lam / (2.0 * (lam + g))
+    dz = -nu / (1.0 - nu) * (d0 + d1)  # elastic guess
+    n0, n1, n2, n3, n4, n5, seq = elastic_trial(lam, g, dt, d0, d1, dz, d3, d4, d5, s0, s1, 0.0, s3, s4, s5, b0, b1,
+                                                b2, b3, b4, b5)
+    if not abs(n2) <= 1e-12 * (abs(n0) + abs(n1) + 1e-30):
+        seq = math.inf
+    return seq, n0, n1, n3, n4, n5, dz
+
+
+@njit(cache=True)
+def effective_rate(d0, d1, d2, d3, d4, d5):
+    """The effective (deviatoric) strain rate sqrt(2/3 D':D') of strain rate ``d`` (tensor shears), 1/ms."""
+    dm = (d0 + d1 + d2) / 3.0
+    a0, a1, a2 = d0 - dm, d1 - dm, d2 - dm
+    return math.sqrt(2.0 / 3.0 * (a0 * a0 + a1 * a1 + a2 * a2 + 2.0 * (d3 * d3 + d4 * d4 + d5 * d5)))
+
+
+@njit(cache=True)
 def mat003_update(p, d, dt, sig, back, epsp):
     """Radial-return update of one solid integration point; returns the plastic strain increment.
 
@@ -116,24 +161,19 @@ def _radial_return(mat_p, m, d, dt, sig, back, epsp, i, gain):
     """:func:`mat003_update_at` with the rate filter's gain given (``gain`` >= 0, from :func:`filter_gain`) or
     computed here (``gain`` < 0)."""
     g, lam, ep, beta = mat_p[m, P_G], mat_p[m, P_LAM], mat_p[m, P_EP], mat_p[m, P_BETA]
-    tr = (d[0] + d[1] + d[2]) * dt
-    for c in range(3):
-        sig[i, c] += lam * tr + 2.0 * g * d[c] * dt
-    for c in range(3, 6):
-        sig[i, c] += 2.0 * g * d[c] * dt
-    pm = (sig[i, 0] + sig[i, 1] + sig[i, 2]) / 3.0
-    # xi = deviatoric trial stress minus back stress
-    x0, x1, x2 = sig[i, 0] - pm - back[i, 0], sig[i, 1] - pm - back[i, 1], sig[i, 2] - pm - back[i, 2]
-    x3, x4, x5 = sig[i, 3] - back[i, 3], sig[i, 4] - back[i, 4], sig[i, 5] - back[i, 5]
-    seq = math.sqrt(1.5 * (x0 * x0 + x1 * x1 + x2 * x2 + 2.0 * (x3 * x3 + x4 * x4 + x5 * x5)))
+    s0, s1, s2, s3, s4, s5, seq = elastic_trial(lam, g, dt, d[0], d[1], d[2], d[3], d[4], d[5], sig[i, 0], sig[i, 1],
+                                                sig[i, 2], sig[i, 3], sig[i, 4], sig[i, 5], back[i, 0], back[i, 1],
+                                                back[i, 2], back[i, 3], back[i, 4], back[i, 5])
+    sig[i, 0], sig[i, 1], sig[i, 2], sig[i, 3], sig[i, 4], sig[i, 5] = s0, s1, s2, s3, s4, s5
+    pm = (s0 + s1 + s2) / 3.0
+    x0, x1, x2 = s0 - pm - back[i, 0], s1 - pm - back[i, 1], s2 - pm - back[i, 2]
+    x3, x4, x5 = s3 - back[i, 3], s4 - back[i, 4], s5 - back[i, 5]
     hard = mat_p[m, P_SIGY] + beta * ep * epsp[i, 0]
     c, pp = mat_p[m, P_SRC], mat_p[m, P_SRP]
     vp = mat_p[m, P_VP] > 0.5
     factor = 1.0
     if c > 0.0 and not vp:
-        dm = (d[0] + d[1] + d[2]) / 3.0
-        a0, a1, a2 = d[0] - dm, d[1] - dm, d[2] - dm
-        rate = math.sqrt(2.0 / 3.0 * (a0 * a0 + a1 * a1 + a2 * a2 + 2.0 * (d[3] * d[3] + d[4] * d[4] + d[5] * d[5])))
+        rate = effective_rate(d[0], d[1], d[2], d[3], d[4], d[5])
         if epsp.shape[1] > 1:
             if gain >= 0.0:
                 rate = epsp[i, 1] + gain * (rate - epsp[i, 1])
@@ -211,7 +251,7 @@ def mat003_plane_stress_update_at(mat_p, m, d, dt, sig, back, epsp, i, work):
     # every iteration restarts from rate0, so the filter's gain is the same in all of them
     gain = filter_gain(rate0, dt, mat_p[m, P_RATE_WINDOW]) if epsp.shape[1] > 1 else -1.0
     nu = mat_p[m, P_LAM] / (2.0 * (mat_p[m, P_LAM] + mat_p[m, P_G]))
-    dz = -nu / (1.0 - nu) * (d[0] + d[1])  # elastic guess
+    dz = -nu / (1.0 - nu) * (d[0] + d[1])  # elastic guess (as plane_stress_elastic_trial)
     dep = 0.0
     z_prev, s_prev = 0.0, 0.0
     have_prev = False
