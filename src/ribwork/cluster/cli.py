@@ -14,10 +14,9 @@ def _configfiles(args) -> list[str]:
 
 def _resources(args: argparse.Namespace) -> int:
     from ribwork.cluster.jobs import planned_jobs
-    from ribwork.cluster.profile import (Margins, measure_snakemake_overhead, measured_source,
-                                         recorded_overhead,
-                                         request_for, rule_needs, with_recorded_needs,
-                                         write_profile_resources)
+    from ribwork.cluster.profile import (Margins, SnakemakeOverhead, measure_snakemake_overhead,
+                                         measured_source, recorded_overhead, request_for, rule_needs,
+                                         with_recorded_needs, write_profile_resources)
     from ribwork.config import load_config
     from ribwork.errors import RibworkInputError
 
@@ -36,7 +35,7 @@ def _resources(args: argparse.Namespace) -> int:
     overhead = measure_snakemake_overhead(args.snakefile, run_dir, configfiles)
     recorded = recorded_overhead(args.profile) if args.keep_measured else None
     if recorded is not None:  # the larger of the two, as for the rules' own needs
-        overhead = type(overhead)(rss_mb=max(overhead.rss_mb, recorded.rss_mb),
+        overhead = SnakemakeOverhead(rss_mb=max(overhead.rss_mb, recorded.rss_mb),
                                   wall_s=max(overhead.wall_s, recorded.wall_s))
     margins = Margins()
     requests = [request_for(n, overhead, margins) for n in needs]

@@ -19,8 +19,7 @@ import pandas as pd
 
 from ribwork.atomic import atomic_path, write_csv, write_text
 from ribwork.errors import RibworkInputError
-from ribwork.models.quasi_static import loading_branch
-from ribwork.models.rib_segment_run import compare_curves, run_rib_segment
+from ribwork.models.rib_segment_run import compare_curves, loading_curve, run_rib_segment
 from ribwork.models.settings import ModelSettings
 
 log = logging.getLogger(__name__)
@@ -62,9 +61,7 @@ def run_convergence_case(mesh_deck, parts_csv, thickness_deck, rib_coordinates_c
 def force_at(curve: pd.DataFrame, displacement: float) -> float:
     """Force (kN) of the curve's loading branch at end-to-end displacement ``displacement`` (mm), NaN where the
     curve does not reach it."""
-    d = curve["displacement_mm"].to_numpy(float)
-    keep = loading_branch(d)
-    d, f = d[keep], curve["force_kN"].to_numpy(float)[keep]
+    d, f = loading_curve(curve)
     if d.size == 0 or displacement > d[-1] or displacement < d[0]:
         return float("nan")
     return float(np.interp(displacement, d, f))

@@ -265,8 +265,8 @@ def compare_curves(reference: pd.DataFrame, check: pd.DataFrame, displacement: f
     reach = min(displacement, float(check["displacement_mm"].max()), float(reference["displacement_mm"].max()))
     start = min(CHECK_FROM, 0.1 * reach)
     grid = np.linspace(start, reach, 200) if reach > 0 else np.array([])
-    f_ref = np.interp(grid, *_rising(reference))
-    f_check = np.interp(grid, *_rising(check))
+    f_ref = np.interp(grid, *loading_curve(reference))
+    f_check = np.interp(grid, *loading_curve(check))
     peak = float(np.max(np.abs(f_ref))) if grid.size else np.nan
     gap = np.abs(f_check - f_ref)
     difference = float(gap.max() / peak) if grid.size and peak > 0 else np.nan
@@ -279,7 +279,7 @@ def compare_curves(reference: pd.DataFrame, check: pd.DataFrame, displacement: f
             "max_difference_at_mm": at, "max_difference_short_of_last_mm_fraction": before}
 
 
-def _rising(curve: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
+def loading_curve(curve: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
     """(displacement, force) of the loading branch, displacement strictly rising (for interpolation)."""
     d = curve["displacement_mm"].to_numpy(float)
     keep = loading_branch(d)
